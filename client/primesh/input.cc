@@ -1,0 +1,25 @@
+#include "input.h"
+
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "exit_codes.h"
+
+namespace primesh::cli {
+
+std::optional<io::ReadResult> ReadInput(const std::string& path) {
+  absl::StatusOr<io::ReadResult> result = io::ReadPointCloud(path);
+  if (!result.ok()) {
+    std::fprintf(stderr, "primesh: %s\n", std::string(result.status().message()).c_str());
+    return std::nullopt;
+  }
+  return std::move(result).value();
+}
+
+int ReportFailure(std::string_view what, const absl::Status& status) {
+  std::fprintf(stderr, "primesh: %s: %s\n", std::string(what).c_str(),
+               std::string(status.message()).c_str());
+  return status.code() == absl::StatusCode::kInvalidArgument ? kExitUsage : kExitFailed;
+}
+
+}  // namespace primesh::cli

@@ -1,0 +1,5 @@
+add_subdirectory(src/core)
+add_subdirectory(src/cloud)
+add_subdirectory(src/io)
+add_subdirectory(src/estimate)
+add_subdirectory(src/export)

@@ -1,0 +1,3 @@
+primesh_library(NAME cloud
+  SRCS kd_tree.cc point_cloud.cc
+  DEPS primesh::core Eigen3::Eigen nanoflann::nanoflann absl::strings)

@@ -1,0 +1,10 @@
+#include "primesh/io/read.h"
+
+namespace primesh::io {
+
+// Placeholder until the reader lands (being written in this session).
+absl::StatusOr<ReadResult> ParseLas(std::string_view, const ReadOptions&) {
+  return absl::UnimplementedError("ParseLas: not yet written");
+}
+
+}  // namespace primesh::io

@@ -1,0 +1,10 @@
+#include "primesh/io/read.h"
+
+namespace primesh::io {
+
+// Placeholder until the reader lands (being written in this session).
+absl::StatusOr<ReadResult> ParsePly(std::string_view, const ReadOptions&) {
+  return absl::UnimplementedError("ParsePly: not yet written");
+}
+
+}  // namespace primesh::io

@@ -1,0 +1,5 @@
+add_subdirectory(testing)
+add_subdirectory(unit/core)
+add_subdirectory(unit/cloud)
+add_subdirectory(unit/io)
+add_subdirectory(unit/estimate)

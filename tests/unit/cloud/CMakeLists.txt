@@ -1,0 +1,1 @@
+# Tests of lib/cloud, one binary per source file.

@@ -1,0 +1,1 @@
+# Tests of lib/core, one binary per source file.

@@ -1,0 +1,1 @@
+# Tests of lib/estimate, one binary per source file.

@@ -1,0 +1,1 @@
+# Tests of lib/io, one binary per source file.
