@@ -1,0 +1,5 @@
+# Google Benchmark programs (not run by ctest); binaries land in build/bin/.
+add_executable(estimate_bench estimate_bench.cc)
+target_compile_definitions(estimate_bench PRIVATE PRIMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(estimate_bench PRIVATE primesh::estimate primesh::io primesh::testing
+                      benchmark::benchmark)

@@ -1,6 +1,7 @@
 #include "tests/testing/generators.h"
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "primesh/core/random.h"
@@ -59,8 +60,8 @@ LabeledCloud SampleSphere(const Eigen::Vector3d& center, double radius, size_t c
   return c;
 }
 
-LabeledCloud SampleCylinder(const Eigen::Vector3d& base, const Eigen::Vector3d& axis,
-                            double radius, double height, size_t count, uint64_t seed) {
+LabeledCloud SampleCylinder(const Eigen::Vector3d& base, const Eigen::Vector3d& axis, double radius,
+                            double height, size_t count, uint64_t seed) {
   RandomStream rng(seed, "testing.cylinder");
   const Eigen::Vector3d a = axis.normalized();
   const auto [e1, e2] = Frame(a);
@@ -119,14 +120,70 @@ void AddUniformOutliers(LabeledCloud& c, size_t count, const Eigen::AlignedBox3d
   RandomStream rng(seed, "testing.outliers");
   const Eigen::Vector3d extent = box.sizes();
   for (size_t i = 0; i < count; ++i) {
-    const Eigen::Vector3d p =
-        box.min() + Eigen::Vector3d(rng.UniformDouble() * extent.x(),
-                                    rng.UniformDouble() * extent.y(),
-                                    rng.UniformDouble() * extent.z());
+    const Eigen::Vector3d p = box.min() + Eigen::Vector3d(rng.UniformDouble() * extent.x(),
+                                                          rng.UniformDouble() * extent.y(),
+                                                          rng.UniformDouble() * extent.z());
     Push(c, p, Eigen::Vector3d::Zero());
     c.label.back() = -1;
     c.is_outlier.back() = 1;
   }
+}
+
+LabeledCloud RoomScene(size_t count, double sigma, double outlier_fraction, uint64_t seed) {
+  const double w = 8, d = 6, h = 3, column_r = 0.25, sphere_r = 0.5;
+  struct Part {
+    double area;
+    std::function<LabeledCloud(size_t, uint64_t)> make;
+  };
+  using V = Eigen::Vector3d;
+  const std::vector<Part> parts = {
+      {w * d,
+       [&](size_t n, uint64_t s) {
+         return SampleRectangle({0, 0, 0}, {w, 0, 0}, {0, d, 0}, n, s);
+       }},
+      {w * d,
+       [&](size_t n, uint64_t s) {
+         return SampleRectangle({0, 0, h}, {0, d, 0}, {w, 0, 0}, n, s);
+       }},
+      {w * h,
+       [&](size_t n, uint64_t s) {
+         return SampleRectangle({0, 0, 0}, {0, 0, h}, {w, 0, 0}, n, s);
+       }},
+      {w * h,
+       [&](size_t n, uint64_t s) {
+         return SampleRectangle({0, d, 0}, {w, 0, 0}, {0, 0, h}, n, s);
+       }},
+      {d * h,
+       [&](size_t n, uint64_t s) {
+         return SampleRectangle({0, 0, 0}, {0, d, 0}, {0, 0, h}, n, s);
+       }},
+      {d * h,
+       [&](size_t n, uint64_t s) {
+         return SampleRectangle({w, 0, 0}, {0, 0, h}, {0, d, 0}, n, s);
+       }},
+      {2 * M_PI * column_r * h,
+       [&](size_t n, uint64_t s) {
+         return SampleCylinder(V(2, 2, 0), V::UnitZ(), column_r, h, n, s);
+       }},
+      {2 * M_PI * column_r * h,
+       [&](size_t n, uint64_t s) {
+         return SampleCylinder(V(6, 4, 0), V::UnitZ(), column_r, h, n, s);
+       }},
+      {4 * M_PI * sphere_r * sphere_r,
+       [&](size_t n, uint64_t s) { return SampleSphere(V(4, 3, 1), sphere_r, n, s); }},
+  };
+  double total_area = 0;
+  for (const Part& p : parts) total_area += p.area;
+  LabeledCloud scene;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    LabeledCloud part =
+        parts[i].make(static_cast<size_t>(count * parts[i].area / total_area), seed * 100 + i);
+    AddNormalNoise(part, sigma, seed * 100 + 50 + i);
+    scene.Append(part, static_cast<int>(i));
+  }
+  AddUniformOutliers(scene, static_cast<size_t>(count * outlier_fraction),
+                     Eigen::AlignedBox3d(V(0, 0, 0), V(w, d, h)), seed * 100 + 99);
+  return scene;
 }
 
 }  // namespace primesh::testing

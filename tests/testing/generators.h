@@ -61,6 +61,12 @@ void AddNormalNoise(LabeledCloud& c, double sigma, uint64_t seed);
 void AddUniformOutliers(LabeledCloud& c, size_t count, const Eigen::AlignedBox3d& box,
                         uint64_t seed);
 
+// An indoor room for benchmarks: floor, ceiling and four walls of an 8 × 6 × 3 box, two
+// columns (radius 0.25) and a sphere (radius 0.5), `count` points spread by area with Gaussian
+// noise `sigma` along the normals, plus `outlier_fraction` · count uniform outliers in the room.
+// Labels: 0–5 the box faces, 6–7 the columns, 8 the sphere, −1 outliers.
+LabeledCloud RoomScene(size_t count, double sigma, double outlier_fraction, uint64_t seed);
+
 }  // namespace primesh::testing
 
 #endif  // PRIMESH_TESTS_TESTING_GENERATORS_H_

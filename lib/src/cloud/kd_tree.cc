@@ -1,6 +1,7 @@
 #include "primesh/cloud/kd_tree.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "nanoflann.hpp"
@@ -22,30 +23,65 @@ struct Adaptor {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>,
                                                  Adaptor, 3, uint32_t>;
 
-// Sorting by (distance, index) makes tie order independent of the tree's traversal.
-void SortNeighbors(std::vector<Neighbor>& out) {
-  std::sort(out.begin(), out.end(), [](const Neighbor& a, const Neighbor& b) {
-    return a.squared_distance < b.squared_distance ||
-           (a.squared_distance == b.squared_distance && a.index < b.index);
-  });
+// Ordering by (distance, index) makes ties independent of the tree's traversal.
+bool Closer(const Neighbor& a, const Neighbor& b) {
+  return a.squared_distance < b.squared_distance ||
+         (a.squared_distance == b.squared_distance && a.index < b.index);
 }
+
+void SortNeighbors(std::vector<Neighbor>& out) { std::sort(out.begin(), out.end(), Closer); }
+
+// nanoflann offers a leaf point to a result set only when its distance is strictly below
+// worstDist(), so the collectors below report the next float above their bound: a point exactly
+// at the bound (a duplicate for radius 0, a tie with the k-th neighbour) still reaches addPoint.
+
+// Keeps the k smallest (distance, index) pairs, sorted: the same set and order as a brute-force
+// search, whatever the traversal order (nanoflann's own set keeps whichever tie it met first).
+class KnnCollector {
+ public:
+  KnnCollector(size_t k, std::vector<Neighbor>& out) : k_(k), out_(out) { out_.clear(); }
+  size_t size() const { return out_.size(); }
+  bool full() const { return out_.size() == k_; }
+  bool addPoint(float dist, uint32_t index) {
+    const Neighbor n{index, dist};
+    if (full()) {
+      if (!Closer(n, out_.back())) return true;
+      out_.pop_back();
+    }
+    out_.insert(std::upper_bound(out_.begin(), out_.end(), n, Closer), n);
+    return true;
+  }
+  float worstDist() const {
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    return full() ? std::nextafter(out_.back().squared_distance, kInf) : kInf;
+  }
+
+ private:
+  size_t k_;
+  std::vector<Neighbor>& out_;
+};
 
 // Collects radius results straight into Neighbor records, avoiding nanoflann's pair vector.
 class RadiusCollector {
  public:
-  RadiusCollector(float radius_sq, std::vector<Neighbor>& out) : radius_sq_(radius_sq), out_(out) {}
+  RadiusCollector(float radius_sq, std::vector<Neighbor>& out,
+                  size_t limit = std::numeric_limits<size_t>::max())
+      : radius_sq_(radius_sq), limit_(limit), out_(out) {}
   void init() { out_.clear(); }
   void clear() { out_.clear(); }
   size_t size() const { return out_.size(); }
   bool full() const { return true; }
   bool addPoint(float dist, uint32_t index) {
     if (dist <= radius_sq_) out_.push_back({index, dist});
-    return true;
+    return out_.size() <= limit_;  // false ends the search
   }
-  float worstDist() const { return radius_sq_; }
+  float worstDist() const {
+    return std::nextafter(radius_sq_, std::numeric_limits<float>::infinity());
+  }
 
  private:
   float radius_sq_;
+  size_t limit_;
   std::vector<Neighbor>& out_;
 };
 
@@ -65,24 +101,26 @@ KdTree::~KdTree() = default;
 
 void KdTree::Knn(const Eigen::Vector3f& query, size_t k, std::vector<Neighbor>& out) const {
   k = std::min(k, points_.size());
-  out.resize(k);
+  KnnCollector collector(k, out);
   if (k == 0) return;
-  // Neighbor is {uint32, float}: fill the two halves through scratch arrays of the same length.
-  thread_local std::vector<uint32_t> indices;
-  thread_local std::vector<float> distances;
-  indices.resize(k);
-  distances.resize(k);
-  const size_t found = index_->tree.knnSearch(query.data(), k, indices.data(), distances.data());
-  out.resize(found);
-  for (size_t i = 0; i < found; ++i) out[i] = {indices[i], distances[i]};
-  SortNeighbors(out);
+  out.reserve(k);
+  index_->tree.findNeighbors(collector, query.data(), nanoflann::SearchParams());
 }
 
-void KdTree::Radius(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out) const {
+void KdTree::Radius(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out,
+                    NeighborOrder order) const {
   RadiusCollector collector(radius * radius, out);
   out.clear();
   index_->tree.findNeighbors(collector, query.data(), nanoflann::SearchParams());
-  SortNeighbors(out);
+  if (order == NeighborOrder::kSorted) SortNeighbors(out);
+}
+
+bool KdTree::RadiusAtMost(const Eigen::Vector3f& query, float radius, size_t limit,
+                          std::vector<Neighbor>& out) const {
+  RadiusCollector collector(radius * radius, out, limit);
+  out.clear();
+  index_->tree.findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  return out.size() <= limit;
 }
 
 absl::StatusOr<KnnTable> KdTree::BatchKnn(std::span<const Eigen::Vector3f> queries, size_t k,
@@ -91,17 +129,17 @@ absl::StatusOr<KnnTable> KdTree::BatchKnn(std::span<const Eigen::Vector3f> queri
   table.k = k;
   table.indices.assign(queries.size() * k, std::numeric_limits<uint32_t>::max());
   table.squared_distances.assign(queries.size() * k, std::numeric_limits<float>::infinity());
-  absl::Status status = ParallelFor(context, queries.size(), 2048, [&](size_t begin, size_t end,
-                                                                       size_t) {
-    std::vector<Neighbor> nn;
-    for (size_t q = begin; q < end; ++q) {
-      Knn(queries[q], k, nn);
-      for (size_t j = 0; j < nn.size(); ++j) {
-        table.indices[q * k + j] = nn[j].index;
-        table.squared_distances[q * k + j] = nn[j].squared_distance;
-      }
-    }
-  });
+  absl::Status status =
+      ParallelFor(context, queries.size(), 2048, [&](size_t begin, size_t end, size_t) {
+        std::vector<Neighbor> nn;
+        for (size_t q = begin; q < end; ++q) {
+          Knn(queries[q], k, nn);
+          for (size_t j = 0; j < nn.size(); ++j) {
+            table.indices[q * k + j] = nn[j].index;
+            table.squared_distances[q * k + j] = nn[j].squared_distance;
+          }
+        }
+      });
   if (!status.ok()) return status;
   return table;
 }

@@ -1,5 +1,6 @@
 #include "primesh/core/parallel.h"
 
+#include <algorithm>
 #include <atomic>
 
 #include "oneapi/tbb/blocked_range.h"
@@ -14,6 +15,16 @@ absl::Status ParallelFor(RunContext& context, size_t n, size_t grain,
   const size_t chunks = (n + grain - 1) / grain;
   std::atomic<size_t> done{0};
   std::atomic<bool> stopped{false};
+  auto report = [&](size_t finished) {
+    if (progress.stage.empty()) return;
+    // The last chunk reports `to` itself: from + (to − from)·1 can miss it by an ulp.
+    double fraction = progress.to;
+    if (finished < chunks) {
+      fraction = progress.from + (progress.to - progress.from) * static_cast<double>(finished) /
+                                     static_cast<double>(chunks);
+    }
+    context.ReportProgress(progress.stage, fraction);
+  };
   auto run_chunk = [&](size_t chunk) {
     if (stopped.load(std::memory_order_relaxed)) return;
     if (!context.Check().ok()) {
@@ -22,12 +33,10 @@ absl::Status ParallelFor(RunContext& context, size_t n, size_t grain,
     }
     const size_t begin = chunk * grain;
     body(begin, std::min(n, begin + grain), chunk);
-    const size_t finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
-    if (!progress.stage.empty()) {
-      const double f = static_cast<double>(finished) / static_cast<double>(chunks);
-      context.ReportProgress(progress.stage, progress.from + (progress.to - progress.from) * f);
-    }
+    report(done.fetch_add(1, std::memory_order_relaxed) + 1);
   };
+  // An empty loop is complete at once.
+  if (chunks == 0) report(0);
   context.arena().execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, chunks, 1),

@@ -1,10 +1,308 @@
 #include "primesh/estimate/estimate.h"
 
-namespace primesh::estimate {
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
-absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud&, const cloud::KdTree&,
-                                        const EstimateOptions&, RunContext&) {
-  return absl::UnimplementedError("Estimate: being written");
+#include "local_fit.h"
+#include "orientation.h"
+#include "primesh/core/parallel.h"
+#include "primesh/core/status_macros.h"
+
+namespace primesh::estimate {
+namespace {
+
+using cloud::Neighbor;
+using internal::PcaFit;
+
+constexpr size_t kGrain = 1024;
+// Neighbours fetched by the first k-NN query of a point; most points converge within them.
+constexpr size_t kPrefetch = 40;
+// Edges per point of the orientation graph: the nearest few, and as many strided over the rest of
+// the converged ε-neighbourhood, so that the graph also bridges the gaps between scan lines.
+constexpr size_t kNearEdges = 5;
+constexpr size_t kSpreadEdges = 5;
+constexpr size_t kGraphDegree = kNearEdges + kSpreadEdges;
+constexpr uint32_t kNoEdge = std::numeric_limits<uint32_t>::max();
+
+// Fits over more neighbours than this use an evenly strided subset of them: the covariance and
+// the height field are sums that a uniform subset estimates without bias, and a point floating
+// far from any surface would otherwise cost a fit over thousands of neighbours at every level.
+constexpr size_t kMaxFitPoints = 256;
+// A level whose neighbourhood holds more points than this ends the iteration: a surface point
+// converges long before (its neighbourhood grows by growth² per level from a few dozen points),
+// so such a point floats in empty space or a volume of clutter; the bound keeps one such point
+// from costing a search through most of the cloud.
+constexpr size_t kMaxNeighborhood = 4096;
+
+// The neighbours of one point, grown on demand: the list holds every point closer than
+// √covered_, in no particular order once it has been refetched by radius.
+class Neighborhood {
+ public:
+  Neighborhood(const cloud::KdTree& tree, const Eigen::Vector3f& center)
+      : tree_(tree), center_(center) {
+    tree_.Knn(center, kPrefetch, list_);
+    covered_ = list_.size() < kPrefetch ? std::numeric_limits<float>::infinity()
+                                        : list_.back().squared_distance;
+  }
+
+  // The k-NN list of the constructor, sorted by distance.
+  const std::vector<Neighbor>& initial() const { return list_; }
+
+  // The neighbours strictly closer than r, at most kMaxFitPoints of them (evenly strided). Valid
+  // until the next call.
+  // Empty when the neighbourhood exceeds kMaxNeighborhood.
+  std::span<const Neighbor> Within(double r) {
+    if (!Collect(r)) return {};
+    if (selected_.size() > kMaxFitPoints) {
+      const size_t n = selected_.size();
+      for (size_t i = 0; i < kMaxFitPoints; ++i) selected_[i] = selected_[i * n / kMaxFitPoints];
+      selected_.resize(kMaxFitPoints);
+    }
+    return selected_;
+  }
+
+  // Every neighbour strictly closer than r, the `nearest` closest first in (distance, index)
+  // order, the rest in no particular order. Valid until the next call.
+  std::span<const Neighbor> NearestFirstWithin(double r, size_t nearest) {
+    if (!Collect(r)) selected_.clear();
+    const auto middle = selected_.begin() + std::min(nearest, selected_.size());
+    std::partial_sort(selected_.begin(), middle, selected_.end(),
+                      [](const Neighbor& a, const Neighbor& b) {
+                        return a.squared_distance < b.squared_distance ||
+                               (a.squared_distance == b.squared_distance && a.index < b.index);
+                      });
+    return selected_;
+  }
+
+ private:
+  // Selects the neighbours closer than r; false when there are more than kMaxNeighborhood.
+  bool Collect(double r) {
+    const float r2 = static_cast<float>(r * r);
+    selected_.clear();
+    if (r2 > covered_) {
+      // Fetch ahead: the next level asks for 1.5 × as much; fall back to exactly r when that
+      // holds too many.
+      float fetch = static_cast<float>(r * 1.5);
+      if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) {
+        fetch = static_cast<float>(r);
+        if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) return false;
+      }
+      covered_ = fetch * fetch;
+    }
+    for (const Neighbor& n : list_) {
+      if (n.squared_distance < r2) selected_.push_back(n);
+    }
+    return selected_.size() <= kMaxNeighborhood;
+  }
+
+  const cloud::KdTree& tree_;
+  Eigen::Vector3f center_;
+  std::vector<Neighbor> list_;
+  std::vector<Neighbor> selected_;
+  float covered_;
+};
+
+// The result of the level iteration for one point.
+struct PointResult {
+  float radius = 0;
+  float sigma = 0;
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
+  uint8_t level = 0;
+  bool converged = false;
+  uint32_t edges[kGraphDegree];
+};
+
+// ε⁰: the distance to the furthest of the initial neighbours, or, when those coincide with the
+// point, to the nearest point elsewhere.
+double InitialRadius(const std::vector<Neighbor>& list, size_t k) {
+  if (list.size() <= k) return 0.0;
+  if (list[k].squared_distance > 0.0f) return std::sqrt(list[k].squared_distance);
+  for (const Neighbor& n : list) {
+    if (n.squared_distance > 0.0f) return std::sqrt(n.squared_distance);
+  }
+  return 0.0;
+}
+
+PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOptions& options) {
+  PointResult result;
+  std::fill(std::begin(result.edges), std::end(result.edges), kNoEdge);
+  const std::span<const Eigen::Vector3f> points = tree.points();
+  const Eigen::Vector3f& center = points[k];
+  Neighborhood hood(tree, center);
+  const double r0 = InitialRadius(hood.initial(), static_cast<size_t>(options.initial_neighbors));
+  result.level = static_cast<uint8_t>(options.max_level);
+  if (!(r0 > 0.0)) return result;
+
+  const internal::SurfaceTest test{.max_ratio = options.max_eigenvalue_ratio,
+                                   .min_planarity = options.min_planarity,
+                                   .min_count = options.min_level_neighbors};
+  PcaFit previous;
+  bool previous_surface = false;
+  double r = r0;
+  for (int level = 0; level <= options.max_level; ++level, r *= options.growth) {
+    const std::span<const Neighbor> within = hood.Within(r);
+    if (within.empty()) break;  // too crowded to be converging; see kMaxNeighborhood
+    const PcaFit fit = internal::WeightedPca(points, center, within, r);
+    const bool surface = internal::IsSurfaceLike(fit, test);
+    result.radius = static_cast<float>(r);
+    result.normal = fit.e2.cast<float>();
+    if (previous_surface && surface &&
+        std::abs(previous.e2.dot(fit.e2)) > options.min_normal_agreement) {
+      // Levels level−1 and level agree: ε_k is the smaller radius; the normal and frame come from
+      // the larger neighbourhood, the one the noise fit uses with the paper's factors.
+      const double epsilon = r / options.growth;
+      result.converged = true;
+      result.level = static_cast<uint8_t>(level - 1);
+      result.radius = static_cast<float>(epsilon);
+      const double noise_r = options.noise_radius_factor * epsilon;
+      result.sigma = static_cast<float>(
+          internal::HeightFieldNoise(points, center, hood.Within(noise_r), fit, noise_r));
+      const std::span<const Neighbor> nearest = hood.NearestFirstWithin(epsilon, kNearEdges + 1);
+      const size_t near = std::min(nearest.size(), kNearEdges + 1);
+      size_t e = 0;
+      for (size_t j = 0; j < near && e < kNearEdges; ++j) {
+        if (nearest[j].index != k) result.edges[e++] = nearest[j].index;
+      }
+      const size_t rest = nearest.size() - near;
+      for (size_t s = 0; s < kSpreadEdges && s < rest; ++s) {
+        result.edges[e++] = nearest[near + (2 * s + 1) * rest / (2 * kSpreadEdges)].index;
+      }
+      return result;
+    }
+    previous = fit;
+    previous_surface = surface;
+  }
+  return result;
+}
+
+// The paper's reciprocity test: true when ε_k exceeds `ratio` × the median ε of its converged
+// neighbours. The neighbours are the point's orientation-graph edges, a sample of its
+// ε_k-neighbourhood (its nearest points and points strided over the rest), which spares a radius
+// query per point.
+bool FailsReciprocity(size_t k, std::span<const uint32_t> edges, const std::vector<float>& radius,
+                      const std::vector<uint8_t>& outlier, double ratio) {
+  float values[kGraphDegree];
+  size_t count = 0;
+  for (uint32_t j : edges) {
+    if (j != kNoEdge && !outlier[j]) values[count++] = radius[j];
+  }
+  if (count == 0) return false;
+  std::nth_element(values, values + count / 2, values + count);
+  return radius[k] > ratio * values[count / 2];
+}
+
+}  // namespace
+
+absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud, const cloud::KdTree& tree,
+                                        const EstimateOptions& options, RunContext& context) {
+  PRIMESH_RETURN_IF_ERROR(options.Validate());
+  PRIMESH_RETURN_IF_ERROR(cloud.Validate());
+  if (tree.points().data() != cloud.positions.data() || tree.size() != cloud.size()) {
+    return absl::InvalidArgumentError("Estimate: the k-d tree does not index this cloud");
+  }
+  const size_t n = cloud.size();
+  PointEstimates out;
+  out.radius.resize(n);
+  out.sigma.resize(n);
+  out.normals.resize(n);
+  out.outlier.resize(n);
+  out.level.resize(n);
+  std::vector<uint32_t> graph(n * kGraphDegree);
+
+  // Pass 1 (§2.1): the level iteration, the normal and the noise of every point.
+  PRIMESH_RETURN_IF_ERROR(ParallelFor(context, n, kGrain,
+                                      [&](size_t begin, size_t end, size_t) {
+                                        for (size_t k = begin; k < end; ++k) {
+                                          const PointResult r = EstimatePoint(tree, k, options);
+                                          out.radius[k] = r.radius;
+                                          out.sigma[k] = r.sigma;
+                                          out.normals[k] = r.normal;
+                                          out.level[k] = r.level;
+                                          out.outlier[k] = r.converged ? 0 : 1;
+                                          std::copy(std::begin(r.edges), std::end(r.edges),
+                                                    graph.begin() + k * kGraphDegree);
+                                        }
+                                      },
+                                      {.stage = "estimate", .from = 0.0, .to = 0.6}));
+  out.not_converged = static_cast<size_t>(std::count(out.outlier.begin(), out.outlier.end(), 1));
+
+  // Pass 2: the reciprocity test, judged on the pass-1 field for every point alike.
+  if (options.reciprocity_ratio > 0.0) {
+    std::vector<uint8_t> pruned(n, 0);
+    for (size_t k = 0; k < n; ++k) {
+      pruned[k] = !out.outlier[k] &&
+                  FailsReciprocity(
+                      k, std::span<const uint32_t>(graph).subspan(k * kGraphDegree, kGraphDegree),
+                      out.radius, out.outlier, options.reciprocity_ratio);
+    }
+    for (size_t k = 0; k < n; ++k) {
+      if (pruned[k]) {
+        out.outlier[k] = 1;
+        out.sigma[k] = 0.0f;
+        ++out.pruned_by_reciprocity;
+      }
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    if (out.outlier[k]) out.sigma[k] = 0.0f;
+  }
+
+  // Pass 3: Gaussian smoothing of the ε and σ fields over the inliers within 2 ε_k.
+  if (options.smoothing_radius_factor > 0.0) {
+    std::vector<float> radius(n), sigma(n);
+    PRIMESH_RETURN_IF_ERROR(
+        ParallelFor(context, n, kGrain,
+                    [&](size_t begin, size_t end, size_t) {
+                      std::vector<Neighbor> hood;
+                      for (size_t k = begin; k < end; ++k) {
+                        radius[k] = out.radius[k];
+                        sigma[k] = out.sigma[k];
+                        if (out.outlier[k]) continue;
+                        const double eps = out.radius[k];
+                        tree.Radius(cloud.positions[k],
+                                    static_cast<float>(options.smoothing_radius_factor * eps), hood,
+                                    cloud::NeighborOrder::kAny);
+                        const double inv = 1.0 / (2.0 * eps * eps);
+                        double w_sum = 0, r_sum = 0, s_sum = 0;
+                        for (const Neighbor& nb : hood) {
+                          if (out.outlier[nb.index]) continue;
+                          const double w = std::exp(-nb.squared_distance * inv);
+                          w_sum += w;
+                          r_sum += w * out.radius[nb.index];
+                          s_sum += w * out.sigma[nb.index];
+                        }
+                        radius[k] = static_cast<float>(r_sum / w_sum);
+                        sigma[k] = static_cast<float>(s_sum / w_sum);
+                      }
+                    },
+                    {.stage = "estimate", .from = 0.6, .to = 0.95}));
+    out.radius = std::move(radius);
+    out.sigma = std::move(sigma);
+  }
+
+  // Orientation: towards the scanner when it is known, else consistent over the graph.
+  std::optional<Eigen::Vector3d> viewpoint = options.viewpoint;
+  if (!viewpoint && cloud.viewpoint) viewpoint = cloud.viewpoint->origin;
+  NormalOrientation how = options.orientation;
+  if (how == NormalOrientation::kAuto) {
+    how = viewpoint ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kPropagate;
+  }
+  if (how == NormalOrientation::kTowardsViewpoint) {
+    if (!viewpoint) {
+      return absl::InvalidArgumentError(
+          "EstimateOptions.orientation = kTowardsViewpoint, but neither the options nor the cloud "
+          "give a viewpoint");
+    }
+    internal::OrientTowards(cloud.positions, *viewpoint, out.normals);
+  } else if (how == NormalOrientation::kPropagate) {
+    out.oriented_parts = internal::OrientByPropagation(cloud.positions, graph, kGraphDegree,
+                                                       out.outlier, out.normals);
+  }
+  out.orientation_used = how;
+  PRIMESH_RETURN_IF_ERROR(context.Check());
+  context.ReportProgress("estimate", 1.0);
+  return out;
 }
 
 }  // namespace primesh::estimate

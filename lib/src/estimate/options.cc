@@ -17,6 +17,12 @@ absl::Status EstimateOptions::Validate() const {
   if (!(max_eigenvalue_ratio > 0.0 && max_eigenvalue_ratio <= 1.0)) {
     return bad("max_eigenvalue_ratio", max_eigenvalue_ratio, "in (0, 1]");
   }
+  if (min_level_neighbors < 3 || min_level_neighbors > 10000) {
+    return bad("min_level_neighbors", min_level_neighbors, "3 to 10000");
+  }
+  if (!(min_planarity >= 0.0 && min_planarity < 1.0)) {
+    return bad("min_planarity", min_planarity, "in [0, 1)");
+  }
   if (!(min_normal_agreement >= 0.0 && min_normal_agreement < 1.0)) {
     return bad("min_normal_agreement", min_normal_agreement, "in [0, 1)");
   }

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 
 namespace primesh::io::internal {
 namespace {
+
+// Coordinates beyond float's range cannot be stored and count as non-finite.
+constexpr double kFloatMax = std::numeric_limits<float>::max();
 
 int Role(std::string_view name, std::initializer_list<std::string_view> aliases) {
   const std::string lower = absl::AsciiStrToLower(std::string(name));
@@ -25,7 +29,7 @@ CloudBuilder::CloudBuilder(std::vector<std::string> fields, uint64_t max_points)
     : fields_(std::move(fields)), max_points_(max_points) {
   for (int f = 0; f < static_cast<int>(fields_.size()); ++f) {
     const std::string& name = fields_[f];
-    auto take = [&](int (&slots)[3], int role) {
+    auto take = [&](int(&slots)[3], int role) {
       if (role < 0) return false;
       role %= 3;
       if (slots[role] >= 0) return false;  // a second "x" is kept as an attribute
@@ -41,7 +45,7 @@ CloudBuilder::CloudBuilder(std::vector<std::string> fields, uint64_t max_points)
     attribute_fields_.push_back(f);
   }
   // A partial normal or colour triple is kept as attributes rather than half-filled.
-  auto demote = [&](int (&slots)[3]) {
+  auto demote = [&](int(&slots)[3]) {
     if (std::all_of(std::begin(slots), std::end(slots), [](int s) { return s >= 0; })) return;
     for (int& s : slots) {
       if (s >= 0) attribute_fields_.push_back(s);
@@ -78,9 +82,13 @@ absl::Status CloudBuilder::Reserve(uint64_t count) {
 }
 
 absl::Status CloudBuilder::Add(std::span<const double> row) {
+  if (row.size() != fields_.size() || xyz_[2] < 0) {
+    return absl::InternalError(absl::StrCat("a row of ", row.size(), " values for ", fields_.size(),
+                                            " fields (reader bug)"));
+  }
   const double x = row[xyz_[0]], y = row[xyz_[1]], z = row[xyz_[2]];
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) ||
-      std::abs(x) > 3.4e38 || std::abs(y) > 3.4e38 || std::abs(z) > 3.4e38) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || std::abs(x) > kFloatMax ||
+      std::abs(y) > kFloatMax || std::abs(z) > kFloatMax) {
     ++result_.dropped;
     return absl::OkStatus();
   }
@@ -91,16 +99,17 @@ absl::Status CloudBuilder::Add(std::span<const double> row) {
   cloud::PointCloud& c = result_.cloud;
   c.positions.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
   if (normal_[0] >= 0) {
-    Eigen::Vector3f n(row[normal_[0]], row[normal_[1]], row[normal_[2]]);
-    const float norm = n.norm();
-    c.normals.push_back(std::isfinite(norm) && norm > 0 ? Eigen::Vector3f(n / norm)
+    // Normalised in double: a component beyond float's range must not overflow the conversion.
+    const Eigen::Vector3d n(row[normal_[0]], row[normal_[1]], row[normal_[2]]);
+    const double norm = n.norm();
+    c.normals.push_back(std::isfinite(norm) && norm > 0 ? Eigen::Vector3f((n / norm).cast<float>())
                                                         : Eigen::Vector3f::Zero());
   }
   if (color_[0] >= 0) {
     std::array<uint8_t, 3> rgb;
     for (int i = 0; i < 3; ++i) {
       const double v = row[color_[i]];
-      rgb[i] = std::isfinite(v) ? static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L)) : 0;
+      rgb[i] = std::isfinite(v) ? static_cast<uint8_t>(std::lround(std::clamp(v, 0.0, 255.0))) : 0;
     }
     c.colors.push_back(rgb);
   }

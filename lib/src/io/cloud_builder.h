@@ -23,10 +23,13 @@ class CloudBuilder {
   // kInvalidArgument unless the fields include x, y and z.
   absl::Status CheckFields() const;
 
-  // Reserves room for `count` rows; kResourceExhausted when count exceeds max_points.
+  // Reserves room for `count` rows; kResourceExhausted when count exceeds max_points. Callers
+  // bound `count` by what the file's size can hold before calling, so that a lying header cannot
+  // make it allocate.
   absl::Status Reserve(uint64_t count);
 
   // Adds one row of fields().size() values; kResourceExhausted beyond max_points valid rows.
+  // Requires CheckFields() to have passed.
   absl::Status Add(std::span<const double> row);
 
   const std::vector<std::string>& fields() const { return fields_; }

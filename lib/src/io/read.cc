@@ -78,13 +78,20 @@ absl::Status WithContext(const absl::Status& s, std::string_view name) {
 
 std::string_view FormatName(Format format) {
   switch (format) {
-    case Format::kPly: return "ply";
-    case Format::kXyz: return "xyz";
-    case Format::kPts: return "pts";
-    case Format::kCsv: return "csv";
-    case Format::kPcd: return "pcd";
-    case Format::kLas: return "las";
-    case Format::kLaz: return "laz";
+    case Format::kPly:
+      return "ply";
+    case Format::kXyz:
+      return "xyz";
+    case Format::kPts:
+      return "pts";
+    case Format::kCsv:
+      return "csv";
+    case Format::kPcd:
+      return "pcd";
+    case Format::kLas:
+      return "las";
+    case Format::kLaz:
+      return "laz";
   }
   return "unknown";
 }
@@ -92,7 +99,9 @@ std::string_view FormatName(Format format) {
 absl::StatusOr<Format> DetectFormat(std::string_view bytes, std::string_view name) {
   const std::string ext =
       absl::AsciiStrToLower(std::filesystem::path(std::string(name)).extension().string());
-  if (absl::StartsWith(Absl(bytes), "ply\n") || absl::StartsWith(Absl(bytes), "ply\r\n")) return Format::kPly;
+  if (absl::StartsWith(Absl(bytes), "ply\n") || absl::StartsWith(Absl(bytes), "ply\r\n"))
+    return Format::kPly;
+  // ParseLas also refuses a LAS whose point format carries LAZ's compression bit.
   if (absl::StartsWith(Absl(bytes), "LASF")) return ext == ".laz" ? Format::kLaz : Format::kLas;
   if (absl::StartsWith(Absl(bytes), "# .PCD") || absl::StartsWith(Absl(bytes), "VERSION")) {
     return Format::kPcd;
@@ -103,15 +112,14 @@ absl::StatusOr<Format> DetectFormat(std::string_view bytes, std::string_view nam
   // A file whose extension claims a binary format but whose magic bytes disagree is corrupt or
   // mislabelled: say which magic was expected.
   if (ext == ".ply") return absl::InvalidArgumentError("byte 0: expected the PLY magic 'ply'");
-  if (ext == ".pcd") {
-    return absl::InvalidArgumentError("byte 0: expected a PCD header ('# .PCD' or 'VERSION')");
-  }
+  // PCD headers may open with any of their lines; the parser names what is wrong.
+  if (ext == ".pcd") return Format::kPcd;
   if (ext == ".las" || ext == ".laz") {
     return absl::InvalidArgumentError("byte 0: expected the LAS signature 'LASF'");
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "unknown point-cloud format (extension '", ext,
-      "'); expected PLY, PCD, LAS or a text file named .xyz, .txt, .pts or .csv"));
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown point-cloud format (extension '", ext,
+                   "'); expected PLY, PCD, LAS or a text file named .xyz, .txt, .pts or .csv"));
 }
 
 absl::StatusOr<ReadResult> ParsePointCloud(std::string_view bytes, std::string_view name,
@@ -121,12 +129,20 @@ absl::StatusOr<ReadResult> ParsePointCloud(std::string_view bytes, std::string_v
   if (!format.ok()) return WithContext(format.status(), name);
   absl::StatusOr<ReadResult> result;
   switch (*format) {
-    case Format::kPly: result = ParsePly(bytes, options); break;
+    case Format::kPly:
+      result = ParsePly(bytes, options);
+      break;
     case Format::kXyz:
     case Format::kPts:
-    case Format::kCsv: result = ParseText(bytes, *format, options); break;
-    case Format::kPcd: result = ParsePcd(bytes, options); break;
-    case Format::kLas: result = ParseLas(bytes, options); break;
+    case Format::kCsv:
+      result = ParseText(bytes, *format, options);
+      break;
+    case Format::kPcd:
+      result = ParsePcd(bytes, options);
+      break;
+    case Format::kLas:
+      result = ParseLas(bytes, options);
+      break;
     case Format::kLaz:
       result = absl::UnimplementedError(
           "LAZ (compressed LAS) is not supported; decompress it to LAS first (e.g. laszip)");

@@ -1,1 +1,2 @@
-# Tests of lib/estimate, one binary per source file.
+# Tests of lib/estimate.
+primesh_test(NAME estimate_test SRCS estimate_test.cc DEPS primesh::estimate primesh::testing)

@@ -36,6 +36,10 @@ struct KnnTable {
   std::span<const uint32_t> Row(size_t q) const { return {indices.data() + q * k, k}; }
 };
 
+// Whether a radius query sorts its results; sorting thousands of neighbours costs more than the
+// search when the caller only sums over them.
+enum class NeighborOrder { kSorted, kAny };
+
 class KdTree {
  public:
   // Builds the tree over `points`, which must stay alive and unchanged while the tree is used.
@@ -47,12 +51,20 @@ class KdTree {
   size_t size() const { return points_.size(); }
   std::span<const Eigen::Vector3f> points() const { return points_; }
 
-  // The min(k, size()) points closest to `query`, sorted by distance (ties in a fixed order);
-  // `out` is overwritten.
+  // The min(k, size()) points closest to `query`, sorted by (distance, index): a tie at the k-th
+  // place keeps the smaller indices, as a brute-force search would. `out` is overwritten.
   void Knn(const Eigen::Vector3f& query, size_t k, std::vector<Neighbor>& out) const;
 
-  // Every point with distance ≤ radius from `query`, sorted by distance; `out` is overwritten.
-  void Radius(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out) const;
+  // Every point with distance ≤ radius from `query` (radius 0: its exact duplicates), sorted by
+  // (distance, index); `out` is overwritten.
+  void Radius(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out,
+              NeighborOrder order = NeighborOrder::kSorted) const;
+
+  // Radius in no particular order, but gives up once more than `limit` points are found: returns
+  // false then, `out` holding an arbitrary subset. Bounds the cost of a query whose radius may
+  // take in most of the cloud.
+  bool RadiusAtMost(const Eigen::Vector3f& query, float radius, size_t limit,
+                    std::vector<Neighbor>& out) const;
 
   // Knn for every query, in parallel on the context; kCancelled / kDeadlineExceeded if stopped.
   absl::StatusOr<KnnTable> BatchKnn(std::span<const Eigen::Vector3f> queries, size_t k,

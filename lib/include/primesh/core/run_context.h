@@ -31,7 +31,7 @@ struct RunContextOptions {
   // Worker threads this job may use; 0 = every hardware thread.
   int threads = 0;
   // Where progress goes; empty = nowhere.
-  ProgressCallback progress;
+  ProgressCallback progress = nullptr;
   // After this instant the job ends with kDeadlineExceeded.
   absl::Time deadline = absl::InfiniteFuture();
 };

@@ -48,6 +48,14 @@ struct EstimateOptions {
   int max_level = 7;
   // A neighbourhood is surface-like when λ2/λ0 and λ2/λ1 are both below this. Paper: 0.5.
   double max_eigenvalue_ratio = 0.5;
+  // Deviation from the paper, for its stated purpose of rejecting line-like neighbourhoods: the
+  // eigenvalue ratios of a handful of points fluctuate so much that a scan line's cross-section
+  // (λ1 ≈ λ2 in expectation) passes λ2/λ1 < 0.5 at about every other point. A level counts as a
+  // surface only with at least this many neighbours (a statistically meaningful covariance) …
+  int min_level_neighbors = 12;
+  // … and with λ1/λ0 at least this: a line's λ1/λ0 falls as σ²/ε², a surface's stays near 1
+  // once its neighbourhood spans the sampling anisotropy (which the level iteration ensures).
+  double min_planarity = 0.1;
   // Two adjacent levels agree when |e2_l · e2_{l+1}| exceeds this. Paper: 0.98.
   double min_normal_agreement = 0.98;
   // The noise fit uses the neighbours within this multiple of ε_k. Paper: 1.5.

@@ -32,13 +32,18 @@ struct PlyColumn {
 };
 
 // Writes the columns as one `vertex` element, all columns being of the same length, to a
-// temporary file renamed over `path` once complete (a reader never sees half a file).
-// kInvalidArgument for columns of different lengths or a name that is empty or has white space;
-// kInternal/kPermissionDenied-style codes when the file cannot be written.
+// temporary file in the same directory, flushed to disk and renamed over `path` once complete (a
+// reader never sees half a file; on failure the temporary file is removed and an existing file
+// at `path` is left as it was). kInvalidArgument for no column, columns of different lengths, or
+// a name that is empty, repeated, or has white space or control characters. When the file cannot
+// be written the message names the path and the system's reason: kNotFound when the directory
+// does not exist, kPermissionDenied when it may not be written, kResourceExhausted when the disk
+// is full, kFailedPrecondition when `path` is a directory, kUnavailable for other I/O errors.
 absl::Status WritePlyVertices(const std::string& path, const std::vector<PlyColumn>& columns);
 
-// Writes a whole cloud: float x y z, then nx ny nz, uchar red green blue, and every scalar
-// attribute as a double property of its own name, when present.
+// Writes a whole cloud: float x y z, then float nx ny nz, uchar red green blue, and every scalar
+// attribute as a double property of its own name, when present. kInvalidArgument when the cloud
+// fails Validate() or an attribute name is not a valid PLY name; otherwise as WritePlyVertices.
 absl::Status WritePointCloudPly(const std::string& path, const cloud::PointCloud& cloud);
 
 }  // namespace primesh::io
