@@ -15,7 +15,7 @@ void RegisterInfo(CLI::App& app, RunFunction& run) {
     run = [input] {
       std::optional<io::ReadResult> scan = ReadInput(*input);
       if (!scan) return kExitBadInput;
-      nlohmann::json info = {{"format", io::FormatName(scan->format)},
+      nlohmann::ordered_json info = {{"format", io::FormatName(scan->format)},
                              {"encoding", scan->encoding},
                              {"points", scan->cloud.size()},
                              {"dropped", scan->dropped},
