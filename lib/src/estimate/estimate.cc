@@ -16,8 +16,6 @@ using cloud::Neighbor;
 using internal::PcaFit;
 
 constexpr size_t kGrain = 1024;
-// Neighbours fetched by the first k-NN query of a point; most points converge within them.
-constexpr size_t kPrefetch = 40;
 // Edges per point of the orientation graph: the nearest few, and as many strided over the rest of
 // the converged ε-neighbourhood, so that the graph also bridges the gaps between scan lines.
 constexpr size_t kNearEdges = 5;
@@ -39,11 +37,13 @@ constexpr size_t kMaxNeighborhood = 4096;
 // √covered_, in no particular order once it has been refetched by radius.
 class Neighborhood {
  public:
-  Neighborhood(const cloud::KdTree& tree, const Eigen::Vector3f& center)
+  // Starts from the `initial` nearest neighbours (the point included), which give ε⁰; later
+  // levels fetch by radius.
+  Neighborhood(const cloud::KdTree& tree, const Eigen::Vector3f& center, size_t initial)
       : tree_(tree), center_(center) {
-    tree_.Knn(center, kPrefetch, list_);
-    covered_ = list_.size() < kPrefetch ? std::numeric_limits<float>::infinity()
-                                        : list_.back().squared_distance;
+    tree_.Knn(center, initial, list_);
+    covered_ = list_.size() < initial ? std::numeric_limits<float>::infinity()
+                                      : list_.back().squared_distance;
   }
 
   // The k-NN list of the constructor, sorted by distance.
@@ -81,9 +81,9 @@ class Neighborhood {
     const float r2 = static_cast<float>(r * r);
     selected_.clear();
     if (r2 > covered_) {
-      // Fetch ahead: the next level asks for 1.5 × as much; fall back to exactly r when that
-      // holds too many.
-      float fetch = static_cast<float>(r * 1.5);
+      // Fetch two levels ahead (growth² = 2.25 with the paper's factor); fall back to exactly r
+      // when that holds too many.
+      float fetch = static_cast<float>(r * 2.25);
       if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) {
         fetch = static_cast<float>(r);
         if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) return false;
@@ -129,7 +129,7 @@ PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOpt
   std::fill(std::begin(result.edges), std::end(result.edges), kNoEdge);
   const std::span<const Eigen::Vector3f> points = tree.points();
   const Eigen::Vector3f& center = points[k];
-  Neighborhood hood(tree, center);
+  Neighborhood hood(tree, center, static_cast<size_t>(options.initial_neighbors) + 1);
   const double r0 = InitialRadius(hood.initial(), static_cast<size_t>(options.initial_neighbors));
   result.level = static_cast<uint8_t>(options.max_level);
   if (!(r0 > 0.0)) return result;
