@@ -16,9 +16,12 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "primesh/io/read.h"
+#include "tests/testing/cloud_expectations.h"
 
 namespace primesh::io {
 namespace {
+
+using ::primesh::testing::ExpectPositions;
 
 using ::testing::HasSubstr;
 
@@ -122,16 +125,6 @@ Element Faces(int count) {
   Element faces{"face", {{"int", "vertex_indices", "uchar"}}, {}};
   for (int i = 0; i < count; ++i) faces.rows.push_back({3, 0, 1, double(i % 2 + 2)});
   return faces;
-}
-
-void ExpectPositions(const cloud::PointCloud& cloud,
-                     const std::vector<std::vector<double>>& expected) {
-  ASSERT_EQ(cloud.size(), expected.size());
-  for (size_t i = 0; i < expected.size(); ++i) {
-    for (int a = 0; a < 3; ++a) {
-      EXPECT_EQ(cloud.positions[i][a], static_cast<float>(expected[i][a])) << i << "," << a;
-    }
-  }
 }
 
 ReadOptions Limit(uint64_t max_points) {

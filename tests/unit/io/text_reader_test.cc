@@ -9,9 +9,12 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "primesh/io/read.h"
+#include "tests/testing/cloud_expectations.h"
 
 namespace primesh::io {
 namespace {
+
+using ::primesh::testing::ExpectPositions;
 
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
@@ -24,16 +27,6 @@ ReadOptions Limit(uint64_t max_points) {
   ReadOptions options;
   options.max_points = max_points;
   return options;
-}
-
-void ExpectPositions(const cloud::PointCloud& cloud,
-                     const std::vector<std::vector<double>>& expected) {
-  ASSERT_EQ(cloud.size(), expected.size());
-  for (size_t i = 0; i < expected.size(); ++i) {
-    for (int a = 0; a < 3; ++a) {
-      EXPECT_EQ(cloud.positions[i][a], static_cast<float>(expected[i][a])) << i << "," << a;
-    }
-  }
 }
 
 std::vector<double> Values(const ReadResult& r, std::string_view name) {
