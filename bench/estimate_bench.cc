@@ -50,8 +50,7 @@ void RunEstimate(benchmark::State& state, const cloud::PointCloud& cloud) {
   estimate::PointEstimates result;
   for (auto _ : state) {
     RunContext context({.threads = static_cast<int>(state.range(0))});
-    cloud::KdTree tree(cloud.positions);
-    absl::StatusOr<estimate::PointEstimates> e = estimate::Estimate(cloud, tree, {}, context);
+    absl::StatusOr<estimate::PointEstimates> e = estimate::Estimate(cloud, {}, context);
     if (!e.ok()) {
       state.SkipWithError(std::string(e.status().message()).c_str());
       return;

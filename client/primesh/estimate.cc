@@ -1,11 +1,11 @@
+#include "primesh/estimate/estimate.h"
+
 #include <chrono>
 #include <cstdio>
 
 #include "commands.h"
 #include "exit_codes.h"
 #include "input.h"
-#include "primesh/cloud/kd_tree.h"
-#include "primesh/estimate/estimate.h"
 #include "primesh/export/estimates_ply.h"
 #include "progress.h"
 
@@ -27,13 +27,11 @@ int RunEstimate(const EstimateArgs& args) {
   ProgressPrinter printer(args.quiet);
   RunContext context({.threads = args.threads, .progress = printer.Callback()});
   const estimate::EstimateOptions options;
-  cloud::KdTree tree(scan->cloud.positions);
   absl::StatusOr<estimate::PointEstimates> estimates =
-      estimate::Estimate(scan->cloud, tree, options, context);
+      estimate::Estimate(scan->cloud, options, context);
   printer.Finish();
   if (!estimates.ok()) return ReportFailure("estimate", estimates.status());
-  if (absl::Status s = exporter::WriteEstimatesPly(args.output, scan->cloud, *estimates);
-      !s.ok()) {
+  if (absl::Status s = exporter::WriteEstimatesPly(args.output, scan->cloud, *estimates); !s.ok()) {
     return ReportFailure(args.output, s);
   }
   if (!args.quiet) {
@@ -44,8 +42,7 @@ int RunEstimate(const EstimateArgs& args) {
                  "%zu by reciprocity), %.2f s on %d threads -> %s\n",
                  scan->cloud.size(), static_cast<unsigned long long>(scan->dropped),
                  estimates->outlier_count(), estimates->not_converged,
-                 estimates->pruned_by_reciprocity, seconds, context.threads(),
-                 args.output.c_str());
+                 estimates->pruned_by_reciprocity, seconds, context.threads(), args.output.c_str());
   }
   return kExitDone;
 }

@@ -6,6 +6,7 @@
 
 #include "local_fit.h"
 #include "orientation.h"
+#include "primesh/cloud/spatial_order.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/status_macros.h"
 
@@ -192,16 +193,13 @@ bool FailsReciprocity(size_t k, std::span<const uint32_t> edges, const std::vect
   return radius[k] > ratio * values[count / 2];
 }
 
-}  // namespace
-
-absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud, const cloud::KdTree& tree,
-                                        const EstimateOptions& options, RunContext& context) {
-  PRIMESH_RETURN_IF_ERROR(options.Validate());
-  PRIMESH_RETURN_IF_ERROR(cloud.Validate());
-  if (tree.points().data() != cloud.positions.data() || tree.size() != cloud.size()) {
-    return absl::InvalidArgumentError("Estimate: the k-d tree does not index this cloud");
-  }
-  const size_t n = cloud.size();
+// Estimate() on points already in a spatially coherent order, which `tree` indexes.
+absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f>& points,
+                                               const cloud::KdTree& tree,
+                                               const std::optional<Eigen::Vector3d>& viewpoint,
+                                               const EstimateOptions& options,
+                                               RunContext& context) {
+  const size_t n = points.size();
   PointEstimates out;
   out.radius.resize(n);
   out.sigma.resize(n);
@@ -251,39 +249,36 @@ absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud, const cl
   // Pass 3: Gaussian smoothing of the ε and σ fields over the inliers within 2 ε_k.
   if (options.smoothing_radius_factor > 0.0) {
     std::vector<float> radius(n), sigma(n);
-    PRIMESH_RETURN_IF_ERROR(
-        ParallelFor(context, n, kGrain,
-                    [&](size_t begin, size_t end, size_t) {
-                      std::vector<Neighbor> hood;
-                      for (size_t k = begin; k < end; ++k) {
-                        radius[k] = out.radius[k];
-                        sigma[k] = out.sigma[k];
-                        if (out.outlier[k]) continue;
-                        const double eps = out.radius[k];
-                        tree.Radius(cloud.positions[k],
-                                    static_cast<float>(options.smoothing_radius_factor * eps), hood,
-                                    cloud::NeighborOrder::kAny);
-                        const double inv = 1.0 / (2.0 * eps * eps);
-                        double w_sum = 0, r_sum = 0, s_sum = 0;
-                        for (const Neighbor& nb : hood) {
-                          if (out.outlier[nb.index]) continue;
-                          const double w = std::exp(-nb.squared_distance * inv);
-                          w_sum += w;
-                          r_sum += w * out.radius[nb.index];
-                          s_sum += w * out.sigma[nb.index];
-                        }
-                        radius[k] = static_cast<float>(r_sum / w_sum);
-                        sigma[k] = static_cast<float>(s_sum / w_sum);
-                      }
-                    },
-                    {.stage = "estimate", .from = 0.6, .to = 0.95}));
+    PRIMESH_RETURN_IF_ERROR(ParallelFor(
+        context, n, kGrain,
+        [&](size_t begin, size_t end, size_t) {
+          std::vector<Neighbor> hood;
+          for (size_t k = begin; k < end; ++k) {
+            radius[k] = out.radius[k];
+            sigma[k] = out.sigma[k];
+            if (out.outlier[k]) continue;
+            const double eps = out.radius[k];
+            tree.Radius(points[k], static_cast<float>(options.smoothing_radius_factor * eps), hood,
+                        cloud::NeighborOrder::kAny);
+            const double inv = 1.0 / (2.0 * eps * eps);
+            double w_sum = 0, r_sum = 0, s_sum = 0;
+            for (const Neighbor& nb : hood) {
+              if (out.outlier[nb.index]) continue;
+              const double w = std::exp(-nb.squared_distance * inv);
+              w_sum += w;
+              r_sum += w * out.radius[nb.index];
+              s_sum += w * out.sigma[nb.index];
+            }
+            radius[k] = static_cast<float>(r_sum / w_sum);
+            sigma[k] = static_cast<float>(s_sum / w_sum);
+          }
+        },
+        {.stage = "estimate", .from = 0.6, .to = 0.95}));
     out.radius = std::move(radius);
     out.sigma = std::move(sigma);
   }
 
   // Orientation: towards the scanner when it is known, else consistent over the graph.
-  std::optional<Eigen::Vector3d> viewpoint = options.viewpoint;
-  if (!viewpoint && cloud.viewpoint) viewpoint = cloud.viewpoint->origin;
   NormalOrientation how = options.orientation;
   if (how == NormalOrientation::kAuto) {
     how = viewpoint ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kPropagate;
@@ -294,13 +289,47 @@ absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud, const cl
           "EstimateOptions.orientation = kTowardsViewpoint, but neither the options nor the cloud "
           "give a viewpoint");
     }
-    internal::OrientTowards(cloud.positions, *viewpoint, out.normals);
+    internal::OrientTowards(points, *viewpoint, out.normals);
   } else if (how == NormalOrientation::kPropagate) {
-    out.oriented_parts = internal::OrientByPropagation(cloud.positions, graph, kGraphDegree,
-                                                       out.outlier, out.normals);
+    out.oriented_parts =
+        internal::OrientByPropagation(points, graph, kGraphDegree, out.outlier, out.normals);
   }
   out.orientation_used = how;
+  return out;
+}
+
+// Moves every per-point array of `in` (in the order `order`) back to cloud order.
+PointEstimates ToCloudOrder(PointEstimates in, const std::vector<uint32_t>& order) {
+  PointEstimates out = in;
+  for (size_t i = 0; i < order.size(); ++i) {
+    const uint32_t k = order[i];
+    out.radius[k] = in.radius[i];
+    out.sigma[k] = in.sigma[i];
+    out.normals[k] = in.normals[i];
+    out.outlier[k] = in.outlier[i];
+    out.level[k] = in.level[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud,
+                                        const EstimateOptions& options, RunContext& context) {
+  PRIMESH_RETURN_IF_ERROR(options.Validate());
+  PRIMESH_RETURN_IF_ERROR(cloud.Validate());
+  // Every pass visits each point's neighbourhood; in Morton order those visits hit memory that
+  // the previous point just brought into the cache, several times faster than in file order.
+  const std::vector<uint32_t> order = cloud::MortonOrder(cloud.positions);
+  std::vector<Eigen::Vector3f> points(order.size());
+  for (size_t i = 0; i < order.size(); ++i) points[i] = cloud.positions[order[i]];
+  const cloud::KdTree tree(points);
+  std::optional<Eigen::Vector3d> viewpoint = options.viewpoint;
+  if (!viewpoint && cloud.viewpoint) viewpoint = cloud.viewpoint->origin;
+  PRIMESH_ASSIGN_OR_RETURN(PointEstimates ordered,
+                           EstimateInOrder(points, tree, viewpoint, options, context));
   PRIMESH_RETURN_IF_ERROR(context.Check());
+  PointEstimates out = ToCloudOrder(std::move(ordered), order);
   context.ReportProgress("estimate", 1.0);
   return out;
 }

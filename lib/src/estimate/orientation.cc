@@ -1,8 +1,8 @@
 #include "orientation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 
 namespace primesh::estimate::internal {
 namespace {
@@ -83,16 +83,27 @@ size_t OrientByPropagation(std::span<const Eigen::Vector3f> points, std::span<co
   }
   part_begin.push_back(static_cast<uint32_t>(order.size()));
 
+  // A bucket queue on the quantised weight |n_i · n_j| stands in for a binary heap: the spanning
+  // tree differs only among edges whose weights agree to 1/kBuckets, and pushing and popping
+  // become O(1), which makes this sequential pass cheap next to the parallel ones.
+  constexpr int kBuckets = 64;
   struct Edge {
-    float weight;
     uint32_t to;
     uint32_t from;
-    bool operator<(const Edge& o) const {  // max-heap on weight, then lowest index first
-      return weight < o.weight || (weight == o.weight && to > o.to);
-    }
+  };
+  std::vector<std::vector<Edge>> buckets(kBuckets);
+  // The best bucket each point is queued in: a point is queued again only through a better edge
+  // (Prim's decrease-key), which keeps the queue near the size of the front.
+  std::vector<int8_t> queued(n, -1);
+  int top = -1;
+  auto push = [&](float weight, uint32_t to, uint32_t from) {
+    const int b = std::min(kBuckets - 1, static_cast<int>(weight * kBuckets));
+    if (b <= queued[to]) return;
+    queued[to] = static_cast<int8_t>(b);
+    buckets[b].push_back({to, from});
+    top = std::max(top, b);
   };
   std::vector<uint8_t> done(n, 0);
-  std::priority_queue<Edge> heap;
   const size_t parts = part_begin.size() - 1;
   for (size_t p = 0; p < parts; ++p) {
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -109,10 +120,11 @@ size_t OrientByPropagation(std::span<const Eigen::Vector3f> points, std::span<co
     if (away.squaredNorm() == 0.0) away = Eigen::Vector3d::UnitZ();
     if (away.dot(normals[seed].cast<double>()) < 0.0) normals[seed] = -normals[seed];
 
-    heap.push({2.0f, seed, seed});
-    while (!heap.empty()) {
-      const Edge edge = heap.top();
-      heap.pop();
+    push(1.0f, seed, seed);
+    while (top >= 0) {
+      const Edge edge = buckets[top].back();
+      buckets[top].pop_back();
+      while (top >= 0 && buckets[top].empty()) --top;
       if (done[edge.to]) continue;
       done[edge.to] = 1;
       if (edge.from != edge.to && normals[edge.from].dot(normals[edge.to]) < 0.0f) {
@@ -121,7 +133,7 @@ size_t OrientByPropagation(std::span<const Eigen::Vector3f> points, std::span<co
       const uint32_t i = edge.to;
       for (uint32_t e = adj.offsets[i]; e < adj.offsets[i + 1]; ++e) {
         const uint32_t j = adj.targets[e];
-        if (!done[j]) heap.push({std::abs(normals[i].dot(normals[j])), j, i});
+        if (!done[j]) push(std::abs(normals[i].dot(normals[j])), j, i);
       }
     }
   }

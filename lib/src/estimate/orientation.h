@@ -17,7 +17,8 @@ void OrientTowards(std::span<const Eigen::Vector3f> points, const Eigen::Vector3
 
 // Orients the normals of the points with skip[i] == 0 consistently over the undirected graph whose
 // edges are i – graph[i·degree + j] (UINT32_MAX entries ignored): a maximum spanning tree of
-// |n_i · n_j| grown from one seed per connected part (Hoppe et al. 1992), the seed being the
+// |n_i · n_j| (weights quantised to 1/64) grown from one seed per connected part (Hoppe et al.
+// 1992), the seed being the
 // part's highest point (largest z, then lowest index) with its normal turned away from the part's
 // centroid. Sequential and deterministic. Returns the number of parts.
 size_t OrientByPropagation(std::span<const Eigen::Vector3f> points, std::span<const uint32_t> graph,

@@ -17,9 +17,8 @@ using testing::LabeledCloud;
 
 PointEstimates EstimateAll(const cloud::PointCloud& cloud, const EstimateOptions& options = {},
                            int threads = 2) {
-  cloud::KdTree tree(cloud.positions);
   RunContext context({.threads = threads});
-  absl::StatusOr<PointEstimates> e = Estimate(cloud, tree, options, context);
+  absl::StatusOr<PointEstimates> e = Estimate(cloud, options, context);
   EXPECT_TRUE(e.ok()) << e.status();
   return e.ok() ? *std::move(e) : PointEstimates{};
 }
@@ -215,27 +214,25 @@ TEST(EstimateTest, DegenerateCloudsGiveOutliersNotErrors) {
 
 TEST(EstimateTest, CancelledContextStops) {
   const LabeledCloud c = NoisySphere(61);
-  cloud::KdTree tree(c.cloud.positions);
   RunContext context;
   context.Cancel();
-  EXPECT_EQ(Estimate(c.cloud, tree, {}, context).status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(Estimate(c.cloud, {}, context).status().code(), absl::StatusCode::kCancelled);
 }
 
-TEST(EstimateTest, BadOptionsAndForeignTreeAreRejected) {
+TEST(EstimateTest, BadOptionsAndInvalidCloudsAreRejected) {
   const LabeledCloud c = NoisySphere(71);
-  cloud::KdTree tree(c.cloud.positions);
   RunContext context;
   EstimateOptions options;
   options.growth = 1.0;
-  absl::Status s = Estimate(c.cloud, tree, options, context).status();
+  absl::Status s = Estimate(c.cloud, options, context).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr("growth"));
-  const LabeledCloud other = NoisySphere(72);
-  EXPECT_EQ(Estimate(other.cloud, tree, {}, context).status().code(),
-            absl::StatusCode::kInvalidArgument);
+  cloud::PointCloud broken = c.cloud;
+  broken.normals.resize(3);  // fewer normals than points
+  EXPECT_EQ(Estimate(broken, {}, context).status().code(), absl::StatusCode::kInvalidArgument);
   options = {};
   options.orientation = NormalOrientation::kTowardsViewpoint;
-  EXPECT_EQ(Estimate(c.cloud, tree, options, context).status().code(),
+  EXPECT_EQ(Estimate(c.cloud, options, context).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 

@@ -1,9 +1,8 @@
 // Per-point estimation, the paper's §2.1: for every point its sampling radius ε_k, a normal, its
 // noise σ_k and whether it is an outlier. Later stages read these instead of global thresholds.
 //
-//   cloud::KdTree tree(cloud.positions);
 //   EstimateOptions options;                    // the paper's defaults
-//   PRIMESH_ASSIGN_OR_RETURN(PointEstimates e, Estimate(cloud, tree, options, context));
+//   PRIMESH_ASSIGN_OR_RETURN(PointEstimates e, Estimate(cloud, options, context));
 //   for (size_t k = 0; k < cloud.size(); ++k)
 //     if (!e.outlier[k]) Use(e.radius[k], e.sigma[k], e.normals[k]);
 //
@@ -18,7 +17,6 @@
 
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
-#include "primesh/cloud/kd_tree.h"
 #include "primesh/cloud/point_cloud.h"
 #include "primesh/core/run_context.h"
 
@@ -94,12 +92,13 @@ struct PointEstimates {
   size_t outlier_count() const { return not_converged + pruned_by_reciprocity; }
 };
 
-// Runs §2.1 on every point of `cloud`; `tree` must index cloud.positions. Reports progress as
+// Runs §2.1 on every point of `cloud` (internally over a spatially sorted copy with its own k-d
+// tree; results come back in cloud order). Reports progress as
 // stage "estimate". A cloud too small or too degenerate to hold a surface (fewer than
 // initial_neighbors + 1 points, all identical, all on a line) is not an error: its points come
-// out as outliers. kInvalidArgument for bad options or a tree over another point set;
-// kCancelled / kDeadlineExceeded from the context.
-absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud, const cloud::KdTree& tree,
+// out as outliers. kInvalidArgument for bad options or an invalid cloud; kCancelled /
+// kDeadlineExceeded from the context.
+absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud,
                                         const EstimateOptions& options, RunContext& context);
 
 }  // namespace primesh::estimate
