@@ -59,6 +59,12 @@ void RunEstimate(benchmark::State& state, const cloud::PointCloud& cloud) {
   }
   state.counters["points"] = static_cast<double>(cloud.size());
   state.counters["outliers"] = static_cast<double>(result.outlier_count());
+  double level_sum = 0;
+  for (size_t k = 0; k < result.level.size(); ++k) {
+    if (!result.outlier[k]) level_sum += result.level[k];
+  }
+  state.counters["mean_level"] =
+      level_sum / static_cast<double>(cloud.size() - result.outlier_count());
   state.counters["peak_rss_mb"] = PeakRssBytes() / 1e6;
   state.counters["bytes_per_point"] = (PeakRssBytes() - before) / static_cast<double>(cloud.size());
 }

@@ -49,16 +49,17 @@ class KnnCollector {
       out_.pop_back();
     }
     out_.insert(std::upper_bound(out_.begin(), out_.end(), n, Closer), n);
+    if (full()) worst_ = std::nextafter(out_.back().squared_distance, kInf);
     return true;
   }
-  float worstDist() const {
-    constexpr float kInf = std::numeric_limits<float>::infinity();
-    return full() ? std::nextafter(out_.back().squared_distance, kInf) : kInf;
-  }
+  // Called at every node the search visits, so it is kept rather than computed.
+  float worstDist() const { return worst_; }
 
  private:
+  static constexpr float kInf = std::numeric_limits<float>::infinity();
   size_t k_;
   std::vector<Neighbor>& out_;
+  float worst_ = kInf;
 };
 
 // Collects radius results straight into Neighbor records, avoiding nanoflann's pair vector.
@@ -66,7 +67,10 @@ class RadiusCollector {
  public:
   RadiusCollector(float radius_sq, std::vector<Neighbor>& out,
                   size_t limit = std::numeric_limits<size_t>::max())
-      : radius_sq_(radius_sq), limit_(limit), out_(out) {}
+      : radius_sq_(radius_sq),
+        worst_(std::nextafter(radius_sq, std::numeric_limits<float>::infinity())),
+        limit_(limit),
+        out_(out) {}
   void init() { out_.clear(); }
   void clear() { out_.clear(); }
   size_t size() const { return out_.size(); }
@@ -75,12 +79,11 @@ class RadiusCollector {
     if (dist <= radius_sq_) out_.push_back({index, dist});
     return out_.size() <= limit_;  // false ends the search
   }
-  float worstDist() const {
-    return std::nextafter(radius_sq_, std::numeric_limits<float>::infinity());
-  }
+  float worstDist() const { return worst_; }
 
  private:
   float radius_sq_;
+  float worst_;
   size_t limit_;
   std::vector<Neighbor>& out_;
 };

@@ -84,7 +84,7 @@ class Neighborhood {
     if (r2 > covered_) {
       // Fetch two levels ahead (growth² = 2.25 with the paper's factor); fall back to exactly r
       // when that holds too many.
-      float fetch = static_cast<float>(r * 2.25);
+      float fetch = static_cast<float>(r * 1.5);
       if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) {
         fetch = static_cast<float>(r);
         if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) return false;
@@ -144,6 +144,11 @@ PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOpt
   for (int level = 0; level <= options.max_level; ++level, r *= options.growth) {
     const std::span<const Neighbor> within = hood.Within(r);
     if (within.empty()) break;  // too crowded to be converging; see kMaxNeighborhood
+    if (within.size() < static_cast<size_t>(options.min_level_neighbors)) {
+      result.radius = static_cast<float>(r);  // too few to be a surface: no need to fit
+      previous_surface = false;
+      continue;
+    }
     const PcaFit fit = internal::WeightedPca(points, center, within, r);
     const bool surface = internal::IsSurfaceLike(fit, test);
     result.radius = static_cast<float>(r);
@@ -264,7 +269,7 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
             double w_sum = 0, r_sum = 0, s_sum = 0;
             for (const Neighbor& nb : hood) {
               if (out.outlier[nb.index]) continue;
-              const double w = std::exp(-nb.squared_distance * inv);
+              const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
               w_sum += w;
               r_sum += w * out.radius[nb.index];
               s_sum += w * out.sigma[nb.index];

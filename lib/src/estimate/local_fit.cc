@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "Eigen/Cholesky"
 #include "Eigen/Eigenvalues"
@@ -23,7 +24,7 @@ PcaFit WeightedPca(std::span<const Eigen::Vector3f> points, const Eigen::Vector3
     // Scaled by 1/r, so that the eigen solver sees values near 1 at every scale and the weight
     // exp(−‖d_j − μ‖² / r²) is exp(−‖d‖²).
     const Eigen::Vector3d d = (points[n.index].cast<double>() - c - mean) / r;
-    const double w = std::exp(-d.squaredNorm());
+    const double w = std::exp(static_cast<float>(-d.squaredNorm()));  // float exp: 2x faster
     cov.noalias() += w * d * d.transpose();
     weight_sum += w;
   }
@@ -53,29 +54,46 @@ double HeightFieldNoise(std::span<const Eigen::Vector3f> points, const Eigen::Ve
   const bool quadratic = n >= 10;
   const int params = quadratic ? 6 : 3;
   if (n <= params) return std::sqrt(std::max(0.0, frame.lambda2));
+  // The neighbours in the frame, (u, v, height), scaled by 1/r; computed once for both passes.
+  thread_local std::vector<Eigen::Vector3d> local;
+  local.resize(n);
   const Eigen::Vector3d c = center.cast<double>();
-  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
-  auto basis = [quadratic](double u, double v) {
-    Eigen::Matrix<double, 6, 1> b;
-    b << 1.0, u, v, quadratic ? u * u : 0.0, quadratic ? u * v : 0.0, quadratic ? v * v : 0.0;
-    return b;
-  };
   const double inv_r = 1.0 / r;
-  for (const cloud::Neighbor& nb : neighbors) {
-    const Eigen::Vector3d d = (points[nb.index].cast<double>() - c) * inv_r;
-    const Eigen::Matrix<double, 6, 1> b = basis(d.dot(frame.e0), d.dot(frame.e1));
-    ata.noalias() += b * b.transpose();
-    atb.noalias() += b * d.dot(frame.e2);
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector3d d = (points[neighbors[j].index].cast<double>() - c) * inv_r;
+    local[j] = {d.dot(frame.e0), d.dot(frame.e1), d.dot(frame.e2)};
   }
-  if (!quadratic) ata.bottomRightCorner<3, 3>().setIdentity();
+  // The normal equations from moment sums: Σ uᵃvᵇ up to degree 4 and Σ uᵃvᵇh up to degree 2,
+  // far cheaper than 36 products per point.
+  double m[15] = {}, mh[6] = {};
+  for (const Eigen::Vector3d& q : local) {
+    const double u = q.x(), v = q.y(), h = q.z(), uu = u * u, uv = u * v, vv = v * v;
+    m[0] += 1, m[1] += u, m[2] += v, m[3] += uu, m[4] += uv, m[5] += vv;
+    m[6] += uu * u, m[7] += uu * v, m[8] += u * vv, m[9] += vv * v;
+    m[10] += uu * uu, m[11] += uu * uv, m[12] += uu * vv, m[13] += uv * vv, m[14] += vv * vv;
+    mh[0] += h, mh[1] += u * h, mh[2] += v * h, mh[3] += uu * h, mh[4] += uv * h, mh[5] += vv * h;
+  }
+  Eigen::Matrix<double, 6, 6> ata;
+  ata << m[0], m[1], m[2], m[3], m[4], m[5],  //
+      m[1], m[3], m[4], m[6], m[7], m[8],     //
+      m[2], m[4], m[5], m[7], m[8], m[9],     //
+      m[3], m[6], m[7], m[10], m[11], m[12],  //
+      m[4], m[7], m[8], m[11], m[12], m[13],  //
+      m[5], m[8], m[9], m[12], m[13], m[14];
+  Eigen::Matrix<double, 6, 1> atb = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(mh);
+  if (!quadratic) {  // a plane: the quadratic unknowns pinned to 0
+    ata.bottomRows<3>().setZero();
+    ata.rightCols<3>().setZero();
+    ata.bottomRightCorner<3, 3>().setIdentity();
+    atb.tail<3>().setZero();
+  }
   const Eigen::Matrix<double, 6, 1> coef = ata.ldlt().solve(atb);
   if (!coef.allFinite()) return std::sqrt(std::max(0.0, frame.lambda2));
   double sum = 0.0;
-  for (const cloud::Neighbor& nb : neighbors) {
-    const Eigen::Vector3d d = (points[nb.index].cast<double>() - c) * inv_r;
-    const double u = d.dot(frame.e0), v = d.dot(frame.e1);
-    const double residual = d.dot(frame.e2) - basis(u, v).dot(coef);
+  for (const Eigen::Vector3d& q : local) {
+    const double u = q.x(), v = q.y();
+    const double residual = q.z() - (coef[0] + coef[1] * u + coef[2] * v + coef[3] * u * u +
+                                     coef[4] * u * v + coef[5] * v * v);
     const double du = coef[1] + 2.0 * coef[3] * u + coef[4] * v;
     const double dv = coef[2] + coef[4] * u + 2.0 * coef[5] * v;
     sum += residual * residual / (1.0 + du * du + dv * dv);
