@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "Eigen/Geometry"
+#include "oneapi/tbb/parallel_sort.h"
 
 namespace primesh::cloud {
 namespace {
@@ -32,7 +33,7 @@ std::vector<uint32_t> MortonOrder(std::span<const Eigen::Vector3f> points) {
                     Spread(static_cast<uint64_t>(q.z())) << 2,
                 static_cast<uint32_t>(i)};
   }
-  std::sort(keyed.begin(), keyed.end());
+  tbb::parallel_sort(keyed.begin(), keyed.end());
   std::vector<uint32_t> order(points.size());
   for (size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
   return order;

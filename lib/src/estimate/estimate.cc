@@ -36,19 +36,60 @@ constexpr size_t kMaxNeighborhood = 4096;
 
 // The neighbours of one point, grown on demand: the list holds every point closer than
 // √covered_, in no particular order once it has been refetched by radius.
+// The vectors a Neighborhood works in, kept by the caller across points so that a chunk of
+// points allocates them once.
+struct NeighborhoodBuffers {
+  std::vector<Neighbor> list;
+  std::vector<Neighbor> selected;
+  std::vector<float> distances;
+};
+
 class Neighborhood {
  public:
-  // Starts from the `initial` nearest neighbours (the point included), which give ε⁰; later
-  // levels fetch by radius.
-  Neighborhood(const cloud::KdTree& tree, const Eigen::Vector3f& center, size_t initial)
-      : tree_(tree), center_(center) {
+  // Starts with one radius query of `guess` when that finds at least `initial` points (the point
+  // included), else with the `initial` nearest neighbours; later levels fetch by radius. A guess
+  // from the previous point in spatial order usually spares the k-NN query; it never changes a
+  // result, since every query below returns all points within its radius.
+  Neighborhood(const cloud::KdTree& tree, const Eigen::Vector3f& center, size_t initial,
+               double guess, NeighborhoodBuffers& buffers)
+      : tree_(tree),
+        center_(center),
+        list_(buffers.list),
+        selected_(buffers.selected),
+        distances_(buffers.distances) {
+    if (guess > 0.0 &&
+        tree_.RadiusAtMost(center, static_cast<float>(guess), kMaxNeighborhood, list_) &&
+        list_.size() >= initial) {
+      covered_ = static_cast<float>(guess * guess);
+      return;
+    }
     tree_.Knn(center, initial, list_);
+    sorted_ = true;
     covered_ = list_.size() < initial ? std::numeric_limits<float>::infinity()
                                       : list_.back().squared_distance;
   }
 
-  // The k-NN list of the constructor, sorted by distance.
-  const std::vector<Neighbor>& initial() const { return list_; }
+  // ε⁰: the distance to the k-th nearest other point (index k counting the point itself), or,
+  // when the k + 1 nearest coincide with the point, to the nearest point elsewhere among them.
+  double InitialRadius(size_t k) {
+    if (list_.size() <= k) return 0.0;
+    float d2;
+    if (sorted_) {
+      d2 = list_[k].squared_distance;
+    } else {
+      distances_.clear();
+      for (const Neighbor& n : list_) distances_.push_back(n.squared_distance);
+      std::nth_element(distances_.begin(), distances_.begin() + k, distances_.end());
+      d2 = distances_[k];
+    }
+    if (d2 > 0.0f) return std::sqrt(d2);
+    std::vector<Neighbor> nearest;  // rare: the fallback reads the k-NN list, whatever was fetched
+    tree_.Knn(center_, k + 1, nearest);
+    for (const Neighbor& n : nearest) {
+      if (n.squared_distance > 0.0f) return std::sqrt(n.squared_distance);
+    }
+    return 0.0;
+  }
 
   // The neighbours strictly closer than r, at most kMaxFitPoints of them (evenly strided). Valid
   // until the next call.
@@ -99,9 +140,11 @@ class Neighborhood {
 
   const cloud::KdTree& tree_;
   Eigen::Vector3f center_;
-  std::vector<Neighbor> list_;
-  std::vector<Neighbor> selected_;
+  std::vector<Neighbor>& list_;
+  std::vector<Neighbor>& selected_;
+  std::vector<float>& distances_;
   float covered_;
+  bool sorted_ = false;
 };
 
 // The result of the level iteration for one point.
@@ -109,29 +152,23 @@ struct PointResult {
   float radius = 0;
   float sigma = 0;
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
+  float initial_radius = 0;  // ε⁰
   uint8_t level = 0;
   bool converged = false;
   uint32_t edges[kGraphDegree];
 };
 
-// ε⁰: the distance to the furthest of the initial neighbours, or, when those coincide with the
-// point, to the nearest point elsewhere.
-double InitialRadius(const std::vector<Neighbor>& list, size_t k) {
-  if (list.size() <= k) return 0.0;
-  if (list[k].squared_distance > 0.0f) return std::sqrt(list[k].squared_distance);
-  for (const Neighbor& n : list) {
-    if (n.squared_distance > 0.0f) return std::sqrt(n.squared_distance);
-  }
-  return 0.0;
-}
-
-PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOptions& options) {
+// `guess`: a radius likely to hold the neighbourhoods the iteration needs (0 = none).
+PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOptions& options,
+                          double guess, NeighborhoodBuffers& buffers) {
   PointResult result;
   std::fill(std::begin(result.edges), std::end(result.edges), kNoEdge);
   const std::span<const Eigen::Vector3f> points = tree.points();
   const Eigen::Vector3f& center = points[k];
-  Neighborhood hood(tree, center, static_cast<size_t>(options.initial_neighbors) + 1);
-  const double r0 = InitialRadius(hood.initial(), static_cast<size_t>(options.initial_neighbors));
+  const size_t k0 = static_cast<size_t>(options.initial_neighbors);
+  Neighborhood hood(tree, center, k0 + 1, guess, buffers);
+  const double r0 = hood.InitialRadius(k0);
+  result.initial_radius = static_cast<float>(r0);
   result.level = static_cast<uint8_t>(options.max_level);
   if (!(r0 > 0.0)) return result;
 
@@ -214,31 +251,37 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
   std::vector<uint32_t> graph(n * kGraphDegree);
 
   // Pass 1 (§2.1): the level iteration, the normal and the noise of every point.
-  PRIMESH_RETURN_IF_ERROR(ParallelFor(context, n, kGrain,
-                                      [&](size_t begin, size_t end, size_t) {
-                                        for (size_t k = begin; k < end; ++k) {
-                                          const PointResult r = EstimatePoint(tree, k, options);
-                                          out.radius[k] = r.radius;
-                                          out.sigma[k] = r.sigma;
-                                          out.normals[k] = r.normal;
-                                          out.level[k] = r.level;
-                                          out.outlier[k] = r.converged ? 0 : 1;
-                                          std::copy(std::begin(r.edges), std::end(r.edges),
-                                                    graph.begin() + k * kGraphDegree);
-                                        }
-                                      },
-                                      {.stage = "estimate", .from = 0.0, .to = 0.6}));
+  PRIMESH_RETURN_IF_ERROR(ParallelFor(
+      context, n, kGrain,
+      [&](size_t begin, size_t end, size_t) {
+        // Neighbours in Morton order have similar spacing.
+        double guess = 0.0;
+        NeighborhoodBuffers buffers;
+        for (size_t k = begin; k < end; ++k) {
+          const PointResult r = EstimatePoint(tree, k, options, guess, buffers);
+          guess = options.growth * options.growth * r.initial_radius;
+          out.radius[k] = r.radius;
+          out.sigma[k] = r.sigma;
+          out.normals[k] = r.normal;
+          out.level[k] = r.level;
+          out.outlier[k] = r.converged ? 0 : 1;
+          std::copy(std::begin(r.edges), std::end(r.edges), graph.begin() + k * kGraphDegree);
+        }
+      },
+      {.stage = "estimate", .from = 0.0, .to = 0.6}));
   out.not_converged = static_cast<size_t>(std::count(out.outlier.begin(), out.outlier.end(), 1));
 
   // Pass 2: the reciprocity test, judged on the pass-1 field for every point alike.
   if (options.reciprocity_ratio > 0.0) {
     std::vector<uint8_t> pruned(n, 0);
-    for (size_t k = 0; k < n; ++k) {
-      pruned[k] = !out.outlier[k] &&
-                  FailsReciprocity(
-                      k, std::span<const uint32_t>(graph).subspan(k * kGraphDegree, kGraphDegree),
-                      out.radius, out.outlier, options.reciprocity_ratio);
-    }
+    PRIMESH_RETURN_IF_ERROR(ParallelFor(context, n, kGrain, [&](size_t begin, size_t end, size_t) {
+      for (size_t k = begin; k < end; ++k) {
+        pruned[k] = !out.outlier[k] &&
+                    FailsReciprocity(
+                        k, std::span<const uint32_t>(graph).subspan(k * kGraphDegree, kGraphDegree),
+                        out.radius, out.outlier, options.reciprocity_ratio);
+      }
+    }));
     for (size_t k = 0; k < n; ++k) {
       if (pruned[k]) {
         out.outlier[k] = 1;
@@ -325,7 +368,8 @@ absl::StatusOr<PointEstimates> Estimate(const cloud::PointCloud& cloud,
   PRIMESH_RETURN_IF_ERROR(cloud.Validate());
   // Every pass visits each point's neighbourhood; in Morton order those visits hit memory that
   // the previous point just brought into the cache, several times faster than in file order.
-  const std::vector<uint32_t> order = cloud::MortonOrder(cloud.positions);
+  std::vector<uint32_t> order;
+  context.arena().execute([&] { order = cloud::MortonOrder(cloud.positions); });
   std::vector<Eigen::Vector3f> points(order.size());
   for (size_t i = 0; i < order.size(); ++i) points[i] = cloud.positions[order[i]];
   const cloud::KdTree tree(points);

@@ -16,7 +16,8 @@
 namespace primesh::cloud {
 
 // The indices of `points` sorted by their Morton code on a 2^21 grid over the bounding box (ties
-// by index, so the order is deterministic). Points must be finite.
+// by index, so the order is deterministic). Points must be finite. Sorts in parallel on the
+// calling thread's task arena.
 std::vector<uint32_t> MortonOrder(std::span<const Eigen::Vector3f> points);
 
 }  // namespace primesh::cloud
