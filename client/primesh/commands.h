@@ -18,6 +18,10 @@ void RegisterInfo(CLI::App& app, RunFunction& run);
 // primesh estimate INPUT -o OUT.ply [--threads N] [--seed N] [--quiet]: §2.1 per point.
 void RegisterEstimate(CLI::App& app, RunFunction& run);
 
+// primesh detect INPUT -o DIR [--threads N] [--seed N] [--quiet]: §2.2, DIR/labels.ply and
+// DIR/primitives.json.
+void RegisterDetect(CLI::App& app, RunFunction& run);
+
 }  // namespace primesh::cli
 
 #endif  // PRIMESH_CLIENT_COMMANDS_H_

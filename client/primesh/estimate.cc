@@ -6,29 +6,21 @@
 #include "commands.h"
 #include "exit_codes.h"
 #include "input.h"
+#include "job_args.h"
 #include "primesh/export/estimates_ply.h"
 #include "progress.h"
 
 namespace primesh::cli {
 namespace {
 
-struct EstimateArgs {
-  std::string input;
-  std::string output;
-  int threads = 0;
-  uint64_t seed = 1;
-  bool quiet = false;
-};
-
-int RunEstimate(const EstimateArgs& args) {
+int RunEstimate(const JobArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   std::optional<io::ReadResult> scan = ReadInput(args.input);
   if (!scan) return kExitBadInput;
   ProgressPrinter printer(args.quiet);
   RunContext context({.threads = args.threads, .progress = printer.Callback()});
-  const estimate::EstimateOptions options;
   absl::StatusOr<estimate::PointEstimates> estimates =
-      estimate::Estimate(scan->cloud, options, context);
+      estimate::Estimate(scan->cloud, estimate::EstimateOptions{}, context);
   printer.Finish();
   if (!estimates.ok()) return ReportFailure("estimate", estimates.status());
   if (absl::Status s = exporter::WriteEstimatesPly(args.output, scan->cloud, *estimates); !s.ok()) {
@@ -50,16 +42,10 @@ int RunEstimate(const EstimateArgs& args) {
 }  // namespace
 
 void RegisterEstimate(CLI::App& app, RunFunction& run) {
-  auto args = std::make_shared<EstimateArgs>();
+  auto args = std::make_shared<JobArgs>();
   CLI::App* sub = app.add_subcommand(
       "estimate", "Estimate per-point sampling radius, normal, noise and outlier flag (§2.1)");
-  sub->add_option("INPUT", args->input, "Point cloud (PLY, PCD, LAS, XYZ, PTS, CSV)")->required();
-  sub->add_option("-o,--output", args->output, "Output PLY (binary little endian)")->required();
-  sub->add_option("--threads", args->threads, "Worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", args->seed,
-                  "Random seed (estimation draws no random numbers; kept for uniformity)");
-  sub->add_flag("--quiet", args->quiet, "Print nothing on stderr");
+  AddJobOptions(*sub, *args, "Output PLY (binary little endian)");
   sub->callback([&run, args] { run = [args] { return RunEstimate(*args); }; });
 }
 

@@ -16,10 +16,10 @@ void RegisterInfo(CLI::App& app, RunFunction& run) {
       std::optional<io::ReadResult> scan = ReadInput(*input);
       if (!scan) return kExitBadInput;
       nlohmann::ordered_json info = {{"format", io::FormatName(scan->format)},
-                             {"encoding", scan->encoding},
-                             {"points", scan->cloud.size()},
-                             {"dropped", scan->dropped},
-                             {"attributes", scan->attributes}};
+                                     {"encoding", scan->encoding},
+                                     {"points", scan->cloud.size()},
+                                     {"dropped", scan->dropped},
+                                     {"attributes", scan->attributes}};
       if (scan->cloud.empty()) {
         info["bbox"] = nullptr;
       } else {

@@ -14,10 +14,12 @@ int main(int argc, char** argv) {
   RunFunction run;
   RegisterInfo(app, run);
   RegisterEstimate(app, run);
+  RegisterDetect(app, run);
   // CLI11 answers `primesh unknown --help` with the top-level help and exit 0; scripts probe for a
   // subcommand that way, so an unknown one must fail first.
   if (argc > 1 && argv[1][0] != '-') {
-    const auto subs = app.get_subcommands([&](CLI::App* sub) { return sub->get_name() == argv[1]; });
+    const auto subs =
+        app.get_subcommands([&](CLI::App* sub) { return sub->get_name() == argv[1]; });
     if (subs.empty()) {
       std::fprintf(stderr, "primesh: unknown subcommand '%s'; see primesh --help\n", argv[1]);
       return kExitUsage;

@@ -186,4 +186,42 @@ LabeledCloud RoomScene(size_t count, double sigma, double outlier_fraction, uint
   return scene;
 }
 
+LabeledCloud SampleCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double half_angle,
+                        double min_distance, double max_distance, size_t count, uint64_t seed) {
+  RandomStream rng(seed, "testing.cone");
+  const Eigen::Vector3d a = axis.normalized();
+  const auto [e1, e2] = Frame(a);
+  const double sin_a = std::sin(half_angle), cos_a = std::cos(half_angle);
+  const double lo2 = min_distance * min_distance, hi2 = max_distance * max_distance;
+  LabeledCloud c;
+  for (size_t i = 0; i < count; ++i) {
+    // The area element grows with the distance ℓ from the apex: ℓ² is uniform.
+    const double l = std::sqrt(lo2 + (hi2 - lo2) * rng.UniformDouble());
+    const double phi = 2.0 * std::numbers::pi * rng.UniformDouble();
+    const Eigen::Vector3d radial = std::cos(phi) * e1 + std::sin(phi) * e2;
+    Push(c, apex + l * (sin_a * radial + cos_a * a), cos_a * radial - sin_a * a);
+  }
+  return c;
+}
+
+LabeledCloud SampleTorus(const Eigen::Vector3d& center, const Eigen::Vector3d& axis, double major,
+                         double minor, size_t count, uint64_t seed) {
+  RandomStream rng(seed, "testing.torus");
+  const Eigen::Vector3d a = axis.normalized();
+  const auto [e1, e2] = Frame(a);
+  LabeledCloud c;
+  while (c.size() < count) {
+    const double theta = 2.0 * std::numbers::pi * rng.UniformDouble();
+    const double psi = 2.0 * std::numbers::pi * rng.UniformDouble();
+    // The area element is ∝ the distance from the axis, major + minor·cos ψ: rejection sampling
+    // (which also drops a spindle torus's inner part, where it is negative).
+    const double rho = major + minor * std::cos(psi);
+    if (rng.UniformDouble() * (major + minor) >= rho) continue;
+    const Eigen::Vector3d radial = std::cos(theta) * e1 + std::sin(theta) * e2;
+    const Eigen::Vector3d n = std::cos(psi) * radial + std::sin(psi) * a;
+    Push(c, center + major * radial + minor * n, n);
+  }
+  return c;
+}
+
 }  // namespace primesh::testing

@@ -67,6 +67,18 @@ void AddUniformOutliers(LabeledCloud& c, size_t count, const Eigen::AlignedBox3d
 // Labels: 0–5 the box faces, 6–7 the columns, 8 the sphere, −1 outliers.
 LabeledCloud RoomScene(size_t count, double sigma, double outlier_fraction, uint64_t seed);
 
+// Uniform on the lateral surface of the cone with its apex at `apex`, opening along the unit
+// `axis` with `half_angle` (radians), between distances min_distance and max_distance from the
+// apex along the surface; normals outward (away from the axis).
+LabeledCloud SampleCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, double half_angle,
+                        double min_distance, double max_distance, size_t count, uint64_t seed);
+
+// Uniform on the torus of primesh::detect::Torus (the points at distance `minor` from the circle
+// of radius `major` around `center` perpendicular to the unit `axis`; for a spindle torus,
+// minor > major, only the outer part); normals outward from the centre circle.
+LabeledCloud SampleTorus(const Eigen::Vector3d& center, const Eigen::Vector3d& axis, double major,
+                         double minor, size_t count, uint64_t seed);
+
 }  // namespace primesh::testing
 
 #endif  // PRIMESH_TESTS_TESTING_GENERATORS_H_

@@ -20,6 +20,11 @@ namespace primesh::cloud {
 // calling thread's task arena.
 std::vector<uint32_t> MortonOrder(std::span<const Eigen::Vector3f> points);
 
+// The Morton code of every point on that grid: 21 bits per axis, interleaved x, y, z from the
+// least significant bit up. Points sharing the top 3·l bits lie in one cell of an octree of depth
+// l over the (cubic hull of the) bounding box.
+std::vector<uint64_t> MortonCodes(std::span<const Eigen::Vector3f> points);
+
 }  // namespace primesh::cloud
 
 #endif  // PRIMESH_CLOUD_SPATIAL_ORDER_H_

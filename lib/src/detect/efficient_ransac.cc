@@ -1,0 +1,540 @@
+// Efficient RANSAC (Schnabel, Wahl, Klein 2007) with the noise-adaptive support of Jenke et al.
+// 2008 §2.2. Section references are to Schnabel et al.
+#include "primesh/detect/efficient_ransac.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "bitmap.h"
+#include "competition.h"
+#include "octree.h"
+#include "primesh/cloud/spatial_order.h"
+#include "primesh/core/parallel.h"
+#include "primesh/core/random.h"
+#include "primesh/core/status_macros.h"
+#include "working_set.h"
+
+namespace primesh::detect {
+namespace {
+
+using internal::WorkingSet;
+
+// Octree levels drawn from for local sampling (§4.3): 1 (eighths of the box) to kLevels.
+constexpr int kLevels = 10;
+// The smallest scoring subset (§4.4); each further one doubles the points evaluated.
+constexpr size_t kFirstSubset = 512;
+// Tries at drawing an unassigned point before a draw gives up.
+constexpr int kDrawTries = 16;
+// Scores are summed support weights (WorkingSet::SupportWeight), below the point count: a
+// candidate whose score stays under this fraction of ν cannot have ν supporting points worth
+// keeping. Its use is conservative: Extract() checks the true count.
+constexpr double kMinMeanWeight = 0.25;
+// A bound on minimal sets drawn, for data where the stopping rule would take very long.
+constexpr size_t kMaxDraws = 200'000;
+
+size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
+
+// The inliers of the estimate, in Morton order.
+WorkingSet MakeWorkingSet(const cloud::PointCloud& cloud, const estimate::PointEstimates& e,
+                          const DetectOptions& options) {
+  std::vector<Eigen::Vector3f> inlier_positions;
+  std::vector<uint32_t> inliers;
+  for (uint32_t k = 0; k < cloud.size(); ++k) {
+    if (e.outlier[k]) continue;
+    inliers.push_back(k);
+    inlier_positions.push_back(cloud.positions[k]);
+  }
+  const std::vector<uint32_t> order = cloud::MortonOrder(inlier_positions);
+  WorkingSet ws;
+  ws.min_normal_cos = std::cos(options.max_normal_deviation_degrees * std::numbers::pi / 180.0);
+  for (uint32_t o : order) {
+    const uint32_t k = inliers[o];
+    ws.cloud_index.push_back(k);
+    ws.position.push_back(cloud.positions[k].cast<double>());
+    ws.normal.push_back(e.normals[k].cast<double>().normalized());
+    ws.radius.push_back(e.radius[k]);
+    const double sigma =
+        std::max<double>(e.sigma[k], options.min_sigma_fraction_of_radius * e.radius[k]);
+    ws.tolerance.push_back(static_cast<float>(options.sigma_factor * sigma));
+  }
+  return ws;
+}
+
+// A candidate shape and its score estimated on the first `subsets` scoring subsets (§4.4).
+struct Candidate {
+  Shape shape;
+  int level = 0;
+  uint32_t subsets = 0;
+  double hits = 0;      // summed support weight of the unassigned points evaluated
+  uint32_t tested = 0;  // unassigned points evaluated
+};
+
+class Detector {
+ public:
+  Detector(WorkingSet ws, const DetectOptions& options, size_t min_support, RunContext& context)
+      : ws_(std::move(ws)),
+        options_(options),
+        min_support_(min_support),
+        context_(context),
+        octree_(SortedCodes()),
+        assigned_(ws_.size(), 0),
+        label_(ws_.size(), -1),
+        remaining_(ws_.size()) {
+    enabled_[0] = options.planes;
+    enabled_[1] = options.spheres;
+    enabled_[2] = options.cylinders;
+    enabled_[3] = options.cones;
+    enabled_[4] = options.tori;
+    for (int t = 0; t < kShapeTypeCount; ++t) {
+      if (enabled_[t]) max_minimal_ = std::max(max_minimal_, MinimalSetSize(ShapeType(t)));
+    }
+    loose_normal_cos_ = std::cos(std::min(60.0, 2.0 * options.max_normal_deviation_degrees) *
+                                 std::numbers::pi / 180.0);
+    MakeSubsets();
+    std::fill(std::begin(level_weight_), std::end(level_weight_), 1.0);
+  }
+
+  absl::Status Run(Detection& out);
+
+ private:
+  std::vector<uint64_t> SortedCodes() const {
+    std::vector<Eigen::Vector3f> p(ws_.size());
+    for (size_t i = 0; i < ws_.size(); ++i) p[i] = ws_.position[i].cast<float>();
+    return cloud::MortonCodes(p);  // the working set is in Morton order: already sorted
+  }
+
+  // A random permutation cut into subsets of kFirstSubset, kFirstSubset, 2·kFirstSubset, ….
+  void MakeSubsets() {
+    permutation_.resize(ws_.size());
+    for (uint32_t i = 0; i < ws_.size(); ++i) permutation_[i] = i;
+    RandomStream rng(options_.seed, "detect.subsets");
+    for (size_t i = ws_.size(); i > 1; --i) {
+      std::swap(permutation_[i - 1], permutation_[rng.UniformIndex(i)]);
+    }
+    subset_begin_ = {0};
+    size_t size = kFirstSubset;
+    while (subset_begin_.back() < ws_.size()) {
+      subset_begin_.push_back(std::min(ws_.size(), subset_begin_.back() + size));
+      if (subset_begin_.size() > 2) size *= 2;
+    }
+  }
+  uint32_t subset_count() const { return static_cast<uint32_t>(subset_begin_.size() - 1); }
+
+  void EvaluateNextSubset(Candidate& c) const {
+    for (size_t j = subset_begin_[c.subsets]; j < subset_begin_[c.subsets + 1]; ++j) {
+      const uint32_t i = permutation_[j];
+      if (assigned_[i]) continue;
+      ++c.tested;
+      c.hits += ws_.SupportWeight(c.shape, i);
+    }
+    ++c.subsets;
+  }
+
+  // The expected support among the remaining points and its ~95 % interval (§4.4: the
+  // hypergeometric spread of the subset score, here by its normal approximation).
+  double Expected(const Candidate& c) const {
+    return c.tested == 0 ? 0.0 : c.hits * remaining_ / c.tested;
+  }
+  double Spread(const Candidate& c) const {
+    if (c.tested == 0) return static_cast<double>(remaining_);
+    const double p = (c.hits + 0.5) / (c.tested + 1.0);
+    const double fpc = std::max(0.0, 1.0 - static_cast<double>(c.tested) / remaining_);
+    return 2.0 * remaining_ * std::sqrt(p * (1.0 - p) * fpc / c.tested);
+  }
+  bool Better(const Candidate& a, const Candidate& b) const {
+    const double ea = Expected(a), eb = Expected(b);
+    if (ea != eb) return ea > eb;
+    return DegreesOfFreedom(TypeOf(a.shape)) < DegreesOfFreedom(TypeOf(b.shape));
+  }
+
+  // §4.3: the probability that one local draw yields a minimal set of a given shape of n points.
+  double DrawProbability(double n, int minimal) const {
+    return n / (static_cast<double>(remaining_) * kLevels * std::ldexp(1.0, minimal - 1));
+  }
+
+  absl::Status DrawRound();
+  absl::Status Refine();
+  absl::Status EvaluateAll(std::vector<size_t> which);
+  std::vector<uint32_t> Support(const Shape& shape) const;
+  std::vector<uint32_t> ConnectedSupport(const Shape& shape) const;
+  internal::CellGrid GridFor(const Shape& shape, std::span<const uint32_t> members) const;
+  std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
+                                                 std::span<const uint32_t> members) const;
+  bool LooselySupports(const Shape& shape, uint32_t i) const;
+  absl::Status Extract(size_t best);
+  void Finish(Detection& out);
+
+  WorkingSet ws_;
+  const DetectOptions& options_;
+  size_t min_support_;
+  RunContext& context_;
+  internal::MortonOctree octree_;
+  bool enabled_[kShapeTypeCount] = {};
+  int max_minimal_ = 0;
+  std::vector<uint32_t> permutation_;
+  std::vector<size_t> subset_begin_;
+  std::vector<uint8_t> assigned_;
+  std::vector<int32_t> label_;
+  size_t remaining_;
+  double level_weight_[kLevels + 1];
+  std::vector<Candidate> candidates_;
+  std::vector<Shape> shapes_;
+  size_t draws_ = 0;
+  double loose_normal_cos_ = 0.5;
+  size_t replaced_at_extraction_ = 0;
+};
+
+absl::Status Detector::DrawRound() {
+  const int round = options_.candidates_per_round;
+  double total = 0;
+  for (int l = 1; l <= kLevels; ++l) total += level_weight_[l];
+  std::vector<std::vector<Candidate>> drawn(round);
+  PRIMESH_RETURN_IF_ERROR(ParallelFor(context_, round, 1, [&](size_t b, size_t, size_t) {
+    RandomStream rng(options_.seed, "detect.draw", draws_ + b);
+    // §4.3's adaptive level distribution: levels that yielded shapes are drawn more often.
+    double u = rng.UniformDouble() * total;
+    int level = 1;
+    while (level < kLevels && u >= level_weight_[level]) u -= level_weight_[level++];
+    uint32_t first = 0;
+    bool found = false;
+    for (int t = 0; t < kDrawTries && !found; ++t) {
+      first = static_cast<uint32_t>(rng.UniformIndex(ws_.size()));
+      found = !assigned_[first];
+    }
+    if (!found) return;
+    const auto [lo, hi] = octree_.Cell(first, level);
+    if (hi - lo < static_cast<uint32_t>(max_minimal_)) return;
+    std::vector<uint32_t> set = {first};
+    for (int t = 0; t < kDrawTries * max_minimal_ && static_cast<int>(set.size()) < max_minimal_;
+         ++t) {
+      const uint32_t j = lo + static_cast<uint32_t>(rng.UniformIndex(hi - lo));
+      if (!assigned_[j] && std::find(set.begin(), set.end(), j) == set.end()) set.push_back(j);
+    }
+    if (static_cast<int>(set.size()) < max_minimal_) return;
+    Eigen::Vector3d p[4], n[4];
+    for (size_t i = 0; i < set.size(); ++i) {
+      p[i] = ws_.position[set[i]];
+      n[i] = ws_.normal[set[i]];
+    }
+    for (int t = 0; t < kShapeTypeCount; ++t) {
+      if (!enabled_[t]) continue;
+      const int m = MinimalSetSize(ShapeType(t));
+      std::optional<Shape> shape = FitMinimal(ShapeType(t), {p, size_t(m)}, {n, size_t(m)});
+      if (!shape) continue;
+      // The minimal set must support its own shape (§4.2's verification).
+      bool valid = true;
+      for (int i = 0; i < m && valid; ++i) valid = ws_.Supports(*shape, set[i]);
+      if (valid) drawn[b].push_back({*shape, level});
+    }
+  }));
+  draws_ += round;
+  const size_t before = candidates_.size();
+  for (auto& d : drawn) candidates_.insert(candidates_.end(), d.begin(), d.end());
+  std::vector<size_t> fresh;
+  for (size_t c = before; c < candidates_.size(); ++c) fresh.push_back(c);
+  return EvaluateAll(std::move(fresh));
+}
+
+absl::Status Detector::EvaluateAll(std::vector<size_t> which) {
+  return ParallelFor(context_, which.size(), 4, [&](size_t begin, size_t end, size_t) {
+    for (size_t w = begin; w < end; ++w) EvaluateNextSubset(candidates_[which[w]]);
+  });
+}
+
+// §4.4: evaluate more subsets for the best candidate and for every candidate whose interval
+// still overlaps it, until the best is clear or everything has been evaluated.
+absl::Status Detector::Refine() {
+  while (!candidates_.empty()) {
+    size_t best = 0;
+    for (size_t c = 1; c < candidates_.size(); ++c) {
+      if (Better(candidates_[c], candidates_[best])) best = c;
+    }
+    const double lower = Expected(candidates_[best]) - Spread(candidates_[best]);
+    std::vector<size_t> overlap;
+    for (size_t c = 0; c < candidates_.size(); ++c) {
+      if (c == best || candidates_[c].subsets >= subset_count()) continue;
+      if (Expected(candidates_[c]) + Spread(candidates_[c]) > lower) overlap.push_back(c);
+    }
+    if (overlap.empty()) return absl::OkStatus();
+    if (candidates_[best].subsets < subset_count()) overlap.push_back(best);
+    PRIMESH_RETURN_IF_ERROR(EvaluateAll(std::move(overlap)));
+  }
+  return absl::OkStatus();
+}
+
+std::vector<uint32_t> Detector::Support(const Shape& shape) const {
+  std::vector<uint8_t> supports(ws_.size(), 0);
+  (void)ParallelFor(context_, ws_.size(), 8192, [&](size_t begin, size_t end, size_t) {
+    for (size_t i = begin; i < end; ++i) {
+      supports[i] = !assigned_[i] && ws_.Supports(shape, static_cast<uint32_t>(i));
+    }
+  });
+  std::vector<uint32_t> out;
+  for (uint32_t i = 0; i < ws_.size(); ++i) {
+    if (supports[i]) out.push_back(i);
+  }
+  return out;
+}
+
+// The bitmap over `shape`'s parameter domain for the points `members`: cells of
+// bitmap_cell_factor × their median sampling radius.
+internal::CellGrid Detector::GridFor(const Shape& shape, std::span<const uint32_t> members) const {
+  std::vector<float> radii;
+  for (uint32_t i : members) radii.push_back(ws_.radius[i]);
+  double median = 0.0;
+  if (!radii.empty()) {
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    median = radii[radii.size() / 2];
+  }
+  return internal::CellGrid(std::max(1e-12, options_.bitmap_cell_factor * median),
+                            DomainPeriods(shape));
+}
+
+std::vector<Eigen::Vector2d> Detector::DomainCoordinates(const Shape& shape,
+                                                         std::span<const uint32_t> members) const {
+  std::vector<Eigen::Vector2d> uv;
+  uv.reserve(members.size());
+  for (uint32_t i : members) uv.push_back(Parameterize(shape, ws_.position[i]));
+  return uv;
+}
+
+// The support reduced to its largest connected component in the parameter domain (§4.5).
+std::vector<uint32_t> Detector::ConnectedSupport(const Shape& shape) const {
+  const std::vector<uint32_t> support = Support(shape);
+  if (support.empty()) return support;
+  std::vector<uint32_t> out;
+  for (uint32_t j :
+       internal::LargestComponent(DomainCoordinates(shape, support), GridFor(shape, support))) {
+    out.push_back(support[j]);
+  }
+  return out;
+}
+
+absl::Status Detector::Extract(size_t best) {
+  Shape shape = candidates_[best].shape;
+  const int level = candidates_[best].level;
+  std::vector<uint32_t> support = ConnectedSupport(shape);
+  // The subset score counted every supporting point; the connected support may be far smaller
+  // (a corner's cone touches three faces along three lines). When another candidate may still be
+  // better, this one goes back with its exact score (as CGAL's implementation does).
+  double runner_up = 0.0;
+  for (size_t c = 0; c < candidates_.size(); ++c) {
+    if (c != best) runner_up = std::max(runner_up, Expected(candidates_[c]));
+  }
+  double score = 0.0;
+  for (uint32_t i : support) score += ws_.SupportWeight(shape, i);
+  if (score < runner_up) {
+    Candidate& c = candidates_[best];
+    c.subsets = subset_count();
+    c.tested = static_cast<uint32_t>(remaining_);
+    c.hits = score;
+    return absl::OkStatus();
+  }
+  candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
+  // Refit on the connected support, then take the support of the refitted shape (§4.5).
+  for (int pass = 0; pass < 2 && support.size() >= min_support_; ++pass) {
+    std::vector<Eigen::Vector3d> p, n;
+    for (uint32_t i : support) {
+      p.push_back(ws_.position[i]);
+      n.push_back(ws_.normal[i]);
+    }
+    const std::optional<Shape> refit = Refit(shape, p, n);
+    if (!refit) break;
+    std::vector<uint32_t> refit_support = ConnectedSupport(*refit);
+    if (refit_support.size() < support.size()) break;
+    shape = *refit;
+    support = std::move(refit_support);
+  }
+  if (support.size() < min_support_) return absl::OkStatus();
+  // A near-flat sphere or cylinder that is really a plane scores like the plane: the simpler
+  // shape takes the support when it explains it as well.
+  if (std::optional<Shape> simpler = internal::SimplerShape(
+          shape, support, ws_, options_.simpler_shape_support_ratio, enabled_)) {
+    std::vector<uint32_t> simpler_support = ConnectedSupport(*simpler);
+    if (simpler_support.size() >= options_.simpler_shape_support_ratio * support.size()) {
+      shape = *simpler;
+      support = std::move(simpler_support);
+      ++replaced_at_extraction_;
+    }
+  }
+  if (support.size() < min_support_) return absl::OkStatus();
+  const int32_t id = static_cast<int32_t>(shapes_.size());
+  shapes_.push_back(shape);
+  for (uint32_t i : support) {
+    assigned_[i] = 1;
+    label_[i] = id;
+  }
+  remaining_ -= support.size();
+  level_weight_[level] += static_cast<double>(support.size()) / min_support_;
+  // Scores of the other candidates counted points that are now taken: evaluate them afresh.
+  for (Candidate& c : candidates_) c.subsets = c.hits = c.tested = 0;
+  std::vector<size_t> all(candidates_.size());
+  for (size_t c = 0; c < all.size(); ++c) all[c] = c;
+  return EvaluateAll(std::move(all));
+}
+
+absl::Status Detector::Run(Detection& out) {
+  const double miss = 1.0 - options_.probability;
+  while (remaining_ >= min_support_ && draws_ < kMaxDraws) {
+    PRIMESH_RETURN_IF_ERROR(context_.Check());
+    ++out.rounds;
+    PRIMESH_RETURN_IF_ERROR(DrawRound());
+    // Candidates that cannot reach ν are of no further use.
+    std::erase_if(candidates_, [&](const Candidate& c) {
+      return c.subsets > 0 && Expected(c) + Spread(c) < kMinMeanWeight * min_support_;
+    });
+    PRIMESH_RETURN_IF_ERROR(Refine());
+    if (!candidates_.empty()) {
+      size_t best = 0;
+      for (size_t c = 1; c < candidates_.size(); ++c) {
+        if (Better(candidates_[c], candidates_[best])) best = c;
+      }
+      const Candidate& b = candidates_[best];
+      const double n = Expected(b);
+      const double p = DrawProbability(n, MinimalSetSize(TypeOf(b.shape)));
+      // §4.1: extract once a better candidate would have been drawn by now with probability p.
+      if (n >= kMinMeanWeight * min_support_ &&
+          std::pow(1.0 - std::min(p, 1.0), static_cast<double>(draws_)) < miss) {
+        PRIMESH_RETURN_IF_ERROR(Extract(best));
+        continue;
+      }
+    }
+    // §4.1's stopping rule: a shape of ν points would have been drawn with probability p.
+    const double p_min = DrawProbability(static_cast<double>(min_support_), max_minimal_);
+    const double missed = std::pow(1.0 - std::min(p_min, 1.0), static_cast<double>(draws_));
+    context_.ReportProgress("detect", std::min(0.95, std::log(missed) / std::log(miss) * 0.95));
+    if (missed < miss) break;
+  }
+  out.candidates_drawn = draws_;
+  out.replaced_by_simpler += replaced_at_extraction_;
+  Finish(out);
+  return absl::OkStatus();
+}
+
+// The final assignment's looser test: the point's own distance tolerance, but twice the normal
+// deviation (at most 60°), since estimated normals blend across sharp edges within about one
+// sampling radius while the points themselves lie on their face.
+bool Detector::LooselySupports(const Shape& shape, uint32_t i) const {
+  return Distance(shape, ws_.position[i]) < ws_.tolerance[i] &&
+         std::abs(NormalAt(shape, ws_.position[i]).dot(ws_.normal[i])) >= loose_normal_cos_;
+}
+
+// After the search: shape competition; shapes whose points other, larger shapes already explain
+// are dropped; then every inlier goes to the shape it supports best among those whose bitmap
+// holds it or its neighbour cell (so the result does not depend on the extraction order and no
+// disjoint patch is annexed); finally shapes left below ν are dropped.
+void Detector::Finish(Detection& out) {
+  const size_t shapes = shapes_.size();
+  std::vector<std::vector<uint32_t>> members(shapes);
+  for (uint32_t i = 0; i < ws_.size(); ++i) {
+    if (label_[i] >= 0) members[label_[i]].push_back(i);
+  }
+  for (size_t s = 0; s < shapes; ++s) {
+    if (std::optional<Shape> simpler = internal::SimplerShape(
+            shapes_[s], members[s], ws_, options_.simpler_shape_support_ratio, enabled_)) {
+      shapes_[s] = *simpler;
+      ++out.replaced_by_simpler;
+    }
+  }
+  std::vector<internal::OccupiedCells> occupied;
+  occupied.reserve(shapes);
+  for (size_t s = 0; s < shapes; ++s) {
+    occupied.emplace_back(DomainCoordinates(shapes_[s], members[s]),
+                          GridFor(shapes_[s], members[s]));
+  }
+  auto claims = [&](size_t s, uint32_t i) {
+    return LooselySupports(shapes_[s], i) &&
+           occupied[s].Near(Parameterize(shapes_[s], ws_.position[i]));
+  };
+  // Smallest first: a shape gives way when larger kept shapes claim most of its points (a cone
+  // fitted into the corner of a box, a thin cylinder along one of its edges).
+  std::vector<size_t> by_size(shapes);
+  std::iota(by_size.begin(), by_size.end(), 0);
+  std::stable_sort(by_size.begin(), by_size.end(),
+                   [&](size_t a, size_t b) { return members[a].size() < members[b].size(); });
+  std::vector<uint8_t> kept(shapes, 1);
+  for (size_t r = 0; r < shapes; ++r) {
+    const size_t s = by_size[r];
+    size_t explained = 0;
+    for (uint32_t i : members[s]) {
+      for (size_t q = r + 1; q < shapes; ++q) {
+        if (kept[by_size[q]] && claims(by_size[q], i)) {
+          ++explained;
+          break;
+        }
+      }
+    }
+    if (explained >= options_.redundant_support_ratio * members[s].size()) {
+      kept[s] = 0;
+      ++out.redundant_removed;
+    }
+  }
+  std::vector<int32_t> relabel(ws_.size(), -1);
+  (void)ParallelFor(context_, ws_.size(), 4096, [&](size_t begin, size_t end, size_t) {
+    for (size_t i = begin; i < end; ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (size_t s = 0; s < shapes; ++s) {
+        if (!kept[s] || !claims(s, static_cast<uint32_t>(i))) continue;
+        const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
+        if (d < best) {
+          best = d;
+          relabel[i] = static_cast<int32_t>(s);
+        }
+      }
+    }
+  });
+  std::vector<size_t> count(shapes, 0);
+  for (uint32_t i = 0; i < ws_.size(); ++i) {
+    if (relabel[i] != label_[i]) ++out.reassigned_points;
+    if (relabel[i] >= 0) ++count[relabel[i]];
+  }
+  std::vector<int32_t> new_id(shapes, -1);
+  for (size_t s = 0; s < shapes; ++s) {
+    if (count[s] < min_support_) continue;
+    new_id[s] = static_cast<int32_t>(out.primitives.size());
+    out.primitives.push_back({shapes_[s], 0, 0.0});
+  }
+  std::vector<double> squared(out.primitives.size(), 0.0);
+  for (uint32_t i = 0; i < ws_.size(); ++i) {
+    const int32_t id = relabel[i] >= 0 ? new_id[relabel[i]] : -1;
+    out.labels[ws_.cloud_index[i]] = id;
+    if (id < 0) continue;
+    const double d = Distance(out.primitives[id].shape, ws_.position[i]);
+    squared[id] += d * d;
+    ++out.primitives[id].point_count;
+  }
+  for (size_t s = 0; s < out.primitives.size(); ++s) {
+    out.primitives[s].rms = std::sqrt(
+        squared[s] / static_cast<double>(std::max<size_t>(1, out.primitives[s].point_count)));
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<Detection> Detect(const cloud::PointCloud& cloud,
+                                 const estimate::PointEstimates& estimates,
+                                 const DetectOptions& options, RunContext& context) {
+  PRIMESH_RETURN_IF_ERROR(options.Validate());
+  const size_t n = cloud.size();
+  if (estimates.radius.size() != n || estimates.sigma.size() != n ||
+      estimates.normals.size() != n || estimates.outlier.size() != n) {
+    return absl::InvalidArgumentError("Detect: the estimates are not of this cloud's points");
+  }
+  Detection out;
+  out.labels.assign(n, -1);
+  WorkingSet ws;
+  context.arena().execute([&] { ws = MakeWorkingSet(cloud, estimates, options); });
+  out.min_support = options.min_support > 0 ? options.min_support : DerivedMinSupport(ws.size());
+  if (ws.size() < std::max<size_t>(out.min_support, 4)) {
+    context.ReportProgress("detect", 1.0);
+    return out;
+  }
+  Detector detector(std::move(ws), options, out.min_support, context);
+  PRIMESH_RETURN_IF_ERROR(detector.Run(out));
+  context.ReportProgress("detect", 1.0);
+  return out;
+}
+
+}  // namespace primesh::detect

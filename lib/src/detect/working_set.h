@@ -1,0 +1,47 @@
+// Internal to detect: the points detection works on — the inliers of the estimate, sorted by
+// Morton code for local sampling — with each point's own tolerance (§2.2: n·σ_k).
+#ifndef PRIMESH_DETECT_WORKING_SET_H_
+#define PRIMESH_DETECT_WORKING_SET_H_
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "Eigen/Core"
+#include "primesh/detect/shapes.h"
+
+namespace primesh::detect::internal {
+
+struct WorkingSet {
+  std::vector<Eigen::Vector3d> position;
+  std::vector<Eigen::Vector3d> normal;
+  std::vector<float> tolerance;  // largest supporting distance: n · max(σ_k, f · ε_k)
+  std::vector<float> radius;     // ε_k
+  std::vector<uint32_t> cloud_index;
+  double min_normal_cos = 0.9;
+
+  size_t size() const { return position.size(); }
+
+  // §2.2's support test: close within the point's own tolerance, normal agreeing (either sign).
+  bool Supports(const Shape& shape, uint32_t i) const {
+    return Distance(shape, position[i]) < tolerance[i] &&
+           std::abs(NormalAt(shape, position[i]).dot(normal[i])) >= min_normal_cos;
+  }
+
+  // How well point i supports the shape, in [0, 1]: 0 when it does not, else the product of
+  // 1 − (distance / tolerance)² and the normal agreement rescaled from [min_normal_cos, 1]
+  // (an MSAC-style truncated score). Candidates are ranked by the sum: a shape that only grazes
+  // many points — a cone fitted into the corner of a box touches each face along a strip of
+  // points at the edge of its tolerance — scores far below one that runs through them.
+  double SupportWeight(const Shape& shape, uint32_t i) const {
+    const double d = Distance(shape, position[i]) / tolerance[i];
+    if (!(d < 1.0)) return 0.0;
+    const double c = std::abs(NormalAt(shape, position[i]).dot(normal[i]));
+    if (c < min_normal_cos) return 0.0;
+    return (1.0 - d * d) * (c - min_normal_cos) / (1.0 - min_normal_cos);
+  }
+};
+
+}  // namespace primesh::detect::internal
+
+#endif  // PRIMESH_DETECT_WORKING_SET_H_
