@@ -143,6 +143,7 @@ std::optional<Candidate> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
   for (const Eigen::Vector2d& qi : q) minor += (qi - center).norm();
   minor /= 4.0;
   const double major = center.x();
+  if (std::getenv("TDBG")) std::fprintf(stderr, "   profile R %g h0 %g r %g sv %g %g %g\n", center.x(), center.y(), minor, sv[0], sv[1], sv[2]);
   if (!(major > 0.0) || !(minor > 0.0) || !std::isfinite(major) || !std::isfinite(minor) ||
       !std::isfinite(center.y())) {
     return std::nullopt;
