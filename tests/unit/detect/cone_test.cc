@@ -29,7 +29,16 @@ double Uniform(RandomStream& rng, double lo, double hi) {
 }
 
 Eigen::Vector3d RandomUnit(RandomStream& rng) {
-  return Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()).normalized();
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) v[i] = rng.Normal();
+  return v.normalized();
+}
+
+// Uniform in the cube [−half, half]³ (one draw per statement: argument order is unspecified).
+Eigen::Vector3d RandomPoint(RandomStream& rng, double half) {
+  Eigen::Vector3d p;
+  for (int i = 0; i < 3; ++i) p[i] = Uniform(rng, -half, half);
+  return p;
 }
 
 double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -60,8 +69,11 @@ TestCone MakeCone(const Eigen::Vector3d& apex, const Eigen::Vector3d& axis, doub
 }
 
 TestCone RandomCone(RandomStream& rng, double min_angle, double max_angle) {
-  const Eigen::Vector3d apex(Uniform(rng, -10, 10), Uniform(rng, -10, 10), Uniform(rng, -10, 10));
-  return MakeCone(apex, RandomUnit(rng), Uniform(rng, min_angle, max_angle));
+  // One draw per statement: the order of a call's arguments is unspecified.
+  const Eigen::Vector3d apex = RandomPoint(rng, 10);
+  const Eigen::Vector3d axis = RandomUnit(rng);
+  const double half_angle = Uniform(rng, min_angle, max_angle);
+  return MakeCone(apex, axis, half_angle);
 }
 
 // `axis` turned by `angle` about a random perpendicular.
@@ -159,7 +171,7 @@ TEST(FitConeTest, NeverReturnsNonFiniteOrOutOfRangeCones) {
     Eigen::Vector3d p[3], n[3];
     const int kind = static_cast<int>(seed % 4);
     for (int i = 0; i < 3; ++i) {
-      p[i] = Eigen::Vector3d(rng.UniformDouble(), rng.UniformDouble(), rng.UniformDouble());
+      p[i] = RandomPoint(rng, 0.5) + Eigen::Vector3d::Constant(0.5);
       n[i] = RandomUnit(rng);
     }
     const double tiny = std::pow(10.0, -Uniform(rng, 3, 15));
@@ -220,8 +232,7 @@ TEST(ConeGeometryTest, DistanceAndNormalMatchTheBruteForceNearestPoint) {
           p = c.cone.apex + Uniform(rng, 0.01, 1) * RandomUnit(rng);
           break;
         case 4:  // anywhere
-          p = c.cone.apex + Eigen::Vector3d(Uniform(rng, -5, 5), Uniform(rng, -5, 5),
-                                            Uniform(rng, -5, 5));
+          p = c.cone.apex + RandomPoint(rng, 5);
           break;
         default:  // on the axis, in front of the apex (every half-plane is nearest)
           p = c.cone.apex + l * c.cone.axis;

@@ -71,6 +71,36 @@ Scene LoneSphere(uint64_t seed) {
   return s;
 }
 
+Scene LoneCone(uint64_t seed) {
+  Scene s;
+  const Eigen::Vector3d apex(0.1, -0.2, 1.0), axis = Eigen::Vector3d(0.2, 0.1, -1).normalized();
+  s.cloud.Append(testing::SampleCone(apex, axis, 0.5, 0.2, 1.5, 15000, seed), 0);
+  s.shapes.push_back({Cone{apex, axis, 0.5}, 0});
+  return s;
+}
+
+Scene LoneTorus(uint64_t seed) {
+  Scene s;
+  const Eigen::Vector3d center(0.3, 0.2, 0.1), axis = Eigen::Vector3d(0.3, -0.2, 1).normalized();
+  s.cloud.Append(testing::SampleTorus(center, axis, 1.0, 0.3, 20000, seed), 0);
+  s.shapes.push_back({Torus{center, axis, 1.0, 0.3}, 0});
+  return s;
+}
+
+// A mixed part: a base plate with a cylinder, a cone on top and a sphere beside it.
+Scene MixedPart(uint64_t seed) {
+  Scene s;
+  s.cloud.Append(testing::SampleRectangle({-2, -1, 0}, {4, 0, 0}, {0, 2, 0}, 16000, seed), 0);
+  s.shapes.push_back({Plane{{0, 0, 1}, 0}, 0});
+  s.cloud.Append(testing::SampleCylinder({-1, 0, 0}, {0, 0, 1}, 0.4, 1.0, 8000, seed + 1), 1);
+  s.shapes.push_back({Cylinder{{-1, 0, 0}, {0, 0, 1}, 0.4}, 1});
+  s.cloud.Append(testing::SampleCone({1, 0, 1.2}, {0, 0, -1}, 0.6, 0.3, 1.3, 6000, seed + 2), 2);
+  s.shapes.push_back({Cone{{1, 0, 1.2}, {0, 0, -1}, 0.6}, 2});
+  s.cloud.Append(testing::SampleSphere({0, 0.6, 0.8}, 0.3, 4000, seed + 3), 3);
+  s.shapes.push_back({Sphere{{0, 0.6, 0.8}, 0.3}, 3});
+  return s;
+}
+
 // Largest angle, in degrees, between two axes or normals, orientation free.
 double AxisAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180 / M_PI;
@@ -99,6 +129,18 @@ void ExpectSameShape(const Shape& truth, const Shape& found, double sigma, doubl
     EXPECT_LT(AxisAngle(t->axis, f.axis), degrees);
     EXPECT_LT(LineDistance(t->axis_point, f.axis_point, f.axis), length);
     EXPECT_NEAR(t->radius, f.radius, length);
+  } else if (const Cone* t = std::get_if<Cone>(&truth)) {
+    const Cone& f = std::get<Cone>(found);
+    EXPECT_LT(AxisAngle(t->axis, f.axis), degrees);
+    EXPECT_GT(t->axis.dot(f.axis), 0.0) << "the axis points into the cone";
+    EXPECT_LT((t->apex - f.apex).norm(), 3 * length);
+    EXPECT_NEAR(t->half_angle, f.half_angle, degrees * M_PI / 180);
+  } else if (const Torus* t = std::get_if<Torus>(&truth)) {
+    const Torus& f = std::get<Torus>(found);
+    EXPECT_LT(AxisAngle(t->axis, f.axis), degrees);
+    EXPECT_LT((t->center - f.center).norm(), length);
+    EXPECT_NEAR(t->major_radius, f.major_radius, length);
+    EXPECT_NEAR(t->minor_radius, f.minor_radius, length);
   }
 }
 
@@ -181,17 +223,26 @@ std::string SceneName(const ::testing::TestParamInfo<DetectSceneTest::ParamType>
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    LowNoise, DetectSceneTest,
+    Passing, DetectSceneTest,
     ::testing::Values(std::make_tuple(Case{"box", Box}, 0.005, 0.0),
                       std::make_tuple(Case{"box", Box}, 0.005, 0.1),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.005, 0.0),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.005, 0.1),
-                      std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.0)),
+                      std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.0),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.005, 0.0),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.005, 0.1),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.005, 0.0),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.005, 0.1),
+                      std::make_tuple(Case{"mixed", MixedPart}, 0.005, 0.0),
+                      std::make_tuple(Case{"mixed", MixedPart}, 0.005, 0.1),
+                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.0),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.0)),
     SceneName);
 
 // The issue's cases that detection does not pass yet (issue 3 stays open for them): at 2 % noise
-// a box's blurred edges fit cylinders and cones within 3σ, and outliers that survive estimation
-// carry a large σ and so support spurious small shapes. Run with --gtest_also_run_disabled_tests.
+// the blurred edges between shapes fit cylinders and cones within 3σ, and outliers that survive
+// estimation carry a large σ and so support spurious small shapes (and, at 2 %, split the true
+// ones). Run them with --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(
     DISABLED_NotYetPassing, DetectSceneTest,
     ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.0),
@@ -199,8 +250,12 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.0),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.1),
                       std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.1),
-                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.0),
-                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1)),
+                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.1),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.0),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.1),
+                      std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),
+                      std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.1)),
     SceneName);
 
 TEST(DetectTest, SameResultWithOneAndTwoThreads) {

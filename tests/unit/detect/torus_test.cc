@@ -30,7 +30,16 @@ double Uniform(RandomStream& rng, double lo, double hi) {
 }
 
 Eigen::Vector3d RandomUnit(RandomStream& rng) {
-  return Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()).normalized();
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) v[i] = rng.Normal();
+  return v.normalized();
+}
+
+// Uniform in the cube [−half, half]³ (one draw per statement: argument order is unspecified).
+Eigen::Vector3d RandomPoint(RandomStream& rng, double half) {
+  Eigen::Vector3d p;
+  for (int i = 0; i < 3; ++i) p[i] = Uniform(rng, -half, half);
+  return p;
 }
 
 double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -73,10 +82,12 @@ TestTorus MakeTorus(const Eigen::Vector3d& center, const Eigen::Vector3d& axis, 
 
 // Major radius in [1, 2]·scale, minor/major in [lo, hi].
 TestTorus RandomTorus(RandomStream& rng, double lo, double hi, double scale = 1.0) {
-  const Eigen::Vector3d center(Uniform(rng, -10, 10), Uniform(rng, -10, 10),
-                               Uniform(rng, -10, 10));
+  // One draw per statement: the order of a call's arguments is unspecified.
+  const Eigen::Vector3d center = RandomPoint(rng, 10);
+  const Eigen::Vector3d axis = RandomUnit(rng);
   const double major = scale * Uniform(rng, 1, 2);
-  return MakeTorus(center, RandomUnit(rng), major, major * Uniform(rng, lo, hi));
+  const double minor = major * Uniform(rng, lo, hi);
+  return MakeTorus(center, axis, major, minor);
 }
 
 Eigen::Vector3d Tilt(const Eigen::Vector3d& axis, double angle, RandomStream& rng) {
@@ -279,7 +290,7 @@ TEST(FitTorusTest, NeverReturnsNonFiniteTori) {
     RandomStream rng(seed, "torus_test.fuzz");
     Eigen::Vector3d p[4], n[4];
     for (int i = 0; i < 4; ++i) {
-      p[i] = Eigen::Vector3d(rng.UniformDouble(), rng.UniformDouble(), rng.UniformDouble());
+      p[i] = RandomPoint(rng, 0.5) + Eigen::Vector3d::Constant(0.5);
       n[i] = RandomUnit(rng);
     }
     const double tiny = std::pow(10.0, -Uniform(rng, 3, 15));
@@ -381,8 +392,7 @@ TEST(TorusGeometryTest, DistanceAndNormalMatchTheBruteForceNearestPoint) {
           p = t.torus.center + Uniform(rng, -2, 2) * t.r() * a;
           break;
         case 4:  // anywhere
-          p = t.torus.center + Eigen::Vector3d(Uniform(rng, -6, 6), Uniform(rng, -6, 6),
-                                               Uniform(rng, -6, 6));
+          p = t.torus.center + RandomPoint(rng, 6);
           break;
         case 5:  // above or below, over the tube
           p = t.torus.center + t.R() * t.Radial(theta) + Uniform(rng, -3, 3) * t.r() * a;
