@@ -118,7 +118,7 @@ double Distance(const Cone& s, const Eigen::Vector3d& p) {
   const double sin_a = std::sin(s.half_angle), cos_a = std::cos(s.half_angle);
   // Projection onto the generator's line: in front of the apex the distance is the offset from
   // the line, behind it the distance to the apex.
-  if (q.rho * sin_a + q.h * cos_a < 0.0) return std::hypot(q.rho, q.h);
+  if (q.rho * sin_a + q.h * cos_a < 0.0) return std::sqrt(q.rho * q.rho + q.h * q.h);
   return std::abs(q.rho * cos_a - q.h * sin_a);
 }
 

@@ -95,9 +95,12 @@ TEST(FitConeTest, RecoversRandomConesExactlyFromThreeOrientedPoints) {
     const TestCone c = RandomCone(rng, 3 * kDegree, 85 * kDegree);
     const double scale = std::exp(Uniform(rng, std::log(0.1), std::log(10.0)));
     const double phi0 = Uniform(rng, 0, 2 * kPi);
+    // Spread around the axis, in random order (the axis's orientation must not depend on it).
+    int order[3] = {0, 1, 2};
+    for (int i = 2; i > 0; --i) std::swap(order[i], order[rng.UniformIndex(i + 1)]);
     Eigen::Vector3d p[3], n[3];
     for (int i = 0; i < 3; ++i) {
-      const double phi = phi0 + 2 * kPi * i / 3 + Uniform(rng, -0.6, 0.6);
+      const double phi = phi0 + 2 * kPi * order[i] / 3 + Uniform(rng, -0.6, 0.6);
       p[i] = c.At(scale * Uniform(rng, 1, 4), phi);
       n[i] = (rng.UniformDouble() < 0.5 ? 1.0 : -1.0) * c.Normal(phi);  // signs are ignored
     }
@@ -153,13 +156,13 @@ TEST(FitConeTest, RejectsDegenerateMinimalSets) {
   // Three points of a plane, one normal.
   EXPECT_FALSE(fit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}}));
   // Three points of a cylinder: the normals are coplanar, the tangent planes share a direction.
-  EXPECT_FALSE(fit({{1, 0, 0}, {0, 1, 2}, {-0.6, -0.8, 5}},
-                   {{1, 0, 0}, {0, 1, 0}, {-0.6, -0.8, 0}}));
+  EXPECT_FALSE(
+      fit({{1, 0, 0}, {0, 1, 2}, {-0.6, -0.8, 5}}, {{1, 0, 0}, {0, 1, 0}, {-0.6, -0.8, 0}}));
   // Two points on one generator: the same tangent plane twice.
   EXPECT_FALSE(fit({c.At(1, 0.0), c.At(3, 0.0), p[2]}, {n[0], n[0], n[2]}));
   // A point at the apex (its "normal" independent of the others'): no direction from the apex.
-  EXPECT_FALSE(fit({c.cone.apex, p[1], p[2]}, {Eigen::Vector3d(0.2, 0.1, 1).normalized(), n[1],
-                                                n[2]}));
+  EXPECT_FALSE(
+      fit({c.cone.apex, p[1], p[2]}, {Eigen::Vector3d(0.2, 0.1, 1).normalized(), n[1], n[2]}));
 }
 
 // Random and nearly degenerate oriented triples: either nullopt or a valid cone in the documented
@@ -281,7 +284,8 @@ TEST(ConeGeometryTest, DistanceIsTheOffsetAlongTheNormal) {
 TEST(ConeGeometryTest, SampleConeLiesOnTheConeWithItsNormals) {
   const Eigen::Vector3d apex(1, -2, 0.5), axis = Eigen::Vector3d(1, 1, 2).normalized();
   const Cone cone{apex, axis, 25 * kDegree};
-  const testing::LabeledCloud cloud = testing::SampleCone(apex, axis, cone.half_angle, 1, 3, 500, 4);
+  const testing::LabeledCloud cloud =
+      testing::SampleCone(apex, axis, cone.half_angle, 1, 3, 500, 4);
   ASSERT_EQ(cloud.size(), 500u);
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = cloud.cloud.positions[i].cast<double>();
@@ -311,9 +315,9 @@ TEST(ConeParameterizeTest, IsALocalIsometryAwayFromTheSeam) {
           (Parameterize(c.cone, c.At(l + h, phi)) - Parameterize(c.cone, c.At(l - h, phi))) /
           (2 * h);
       const double dphi = h / (l * sin_a);  // unit speed around the axis
-      const Eigen::Vector2d dv = (Parameterize(c.cone, c.At(l, phi + dphi)) -
-                                  Parameterize(c.cone, c.At(l, phi - dphi))) /
-                                 (2 * h);
+      const Eigen::Vector2d dv =
+          (Parameterize(c.cone, c.At(l, phi + dphi)) - Parameterize(c.cone, c.At(l, phi - dphi))) /
+          (2 * h);
       if (dv.norm() > 10) {  // the two samples straddle the seam
         ++seam_skips;
         continue;
@@ -374,11 +378,11 @@ TEST(RefitConeTest, RecoversTheConeExactlyFromNoiseFreeSamples) {
 }
 
 struct NoiseCase {
-  double sigma;           // noise σ as a fraction of the size (the largest distance from the apex)
-  bool half;              // samples on half the circle only
-  double apex_margin;     // apex error, as a fraction of the size
-  double axis_margin;     // radians
-  double angle_margin;    // radians
+  double sigma;         // noise σ as a fraction of the size (the largest distance from the apex)
+  bool half;            // samples on half the circle only
+  double apex_margin;   // apex error, as a fraction of the size
+  double axis_margin;   // radians
+  double angle_margin;  // radians
 };
 
 class RefitConeNoiseTest : public ::testing::TestWithParam<NoiseCase> {};
@@ -395,9 +399,8 @@ TEST_P(RefitConeNoiseTest, RecoversThePerturbedConeWithMargins) {
   for (uint64_t seed = 0; seed < 40; ++seed) {
     RandomStream rng(seed, "cone_test.refit_noise");
     const TestCone c = RandomCone(rng, 15 * kDegree, 65 * kDegree);
-    testing::LabeledCloud cloud =
-        testing::SampleCone(c.cone.apex, c.cone.axis, c.cone.half_angle, 1, size,
-                            param.half ? 6000 : 3000, seed);
+    testing::LabeledCloud cloud = testing::SampleCone(c.cone.apex, c.cone.axis, c.cone.half_angle,
+                                                      1, size, param.half ? 6000 : 3000, seed);
     testing::AddNormalNoise(cloud, param.sigma * size, seed + 1000);
     const bool half = param.half;
     std::vector<Eigen::Vector3d> points, normals;
@@ -449,8 +452,8 @@ TEST(RefitConeTest, RejectsDegenerateSupportsAndStarts) {
   const TestCone c = MakeCone({0.5, -1, 2}, {0.2, 0.3, 1}, 30 * kDegree);
   std::vector<Eigen::Vector3d> circle, generator, good;
   for (int i = 0; i < 100; ++i) {
-    circle.push_back(c.At(2, 2 * kPi * i / 100));       // cones through one circle: a family
-    generator.push_back(c.At(1 + 0.02 * i, 0.7));        // one line: the opening is free
+    circle.push_back(c.At(2, 2 * kPi * i / 100));  // cones through one circle: a family
+    generator.push_back(c.At(1 + 0.02 * i, 0.7));  // one line: the opening is free
     good.push_back(c.At(1 + 0.02 * i, 2 * kPi * 0.37 * i));
   }
   const Cone initial{c.cone.apex + Eigen::Vector3d(0.05, 0, 0), c.cone.axis, 0.55};
@@ -465,11 +468,10 @@ TEST(RefitConeTest, RejectsDegenerateSupportsAndStarts) {
     EXPECT_FALSE(RefitCone({initial.apex, initial.axis, angle}, good, {}).has_value()) << angle;
   }
   EXPECT_FALSE(RefitCone({initial.apex, Eigen::Vector3d::Zero(), 0.5}, good, {}).has_value());
-  EXPECT_FALSE(
-      RefitCone({Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), c.cone.axis,
-                 0.5},
-                good, {})
-          .has_value());
+  EXPECT_FALSE(RefitCone({Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()),
+                          c.cone.axis, 0.5},
+                         good, {})
+                   .has_value());
 }
 
 // Supports of other shapes push the solve towards the cone's limits (a cylinder: α → 0 with the

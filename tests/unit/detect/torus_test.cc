@@ -59,9 +59,7 @@ struct TestTorus {
 
   double R() const { return torus.major_radius; }
   double r() const { return torus.minor_radius; }
-  Eigen::Vector3d Radial(double theta) const {
-    return std::cos(theta) * e1 + std::sin(theta) * e2;
-  }
+  Eigen::Vector3d Radial(double theta) const { return std::cos(theta) * e1 + std::sin(theta) * e2; }
   Eigen::Vector3d Normal(double theta, double psi) const {  // away from the centre circle
     return std::cos(psi) * Radial(theta) + std::sin(psi) * torus.axis;
   }
@@ -244,42 +242,101 @@ TEST(FitTorusTest, RejectsDegenerateMinimalSets) {
   }
 }
 
-// Oriented points that no torus fits: one normal turned within its point's meridian (the normal
-// lines still meet the axis, but not the tube's centre circle), or four points of two tori.
-TEST(FitTorusTest, RejectsInconsistentSets) {
-  int rejected = 0, total = 0;
-  for (uint64_t seed = 0; seed < 200; ++seed) {
-    RandomStream rng(seed, "torus_test.inconsistent");
-    const TestTorus t = RandomTorus(rng, 0.3, 0.7);
-    Eigen::Vector3d p[4], n[4];
-    SpreadMinimalSet(t, rng, kPi, p, n);
-    if (seed % 2 == 0) {
+// Oriented points that no torus fits. Turning one normal (within its meridian, out of it), moving
+// one point off the surface or mixing two tori leaves sets that some other torus may still fit
+// within the gate (four oriented points are 12 conditions on 7 parameters, and the gate is looser
+// than the detector's α on purpose): whatever is returned must reproduce its set within the gate.
+// Two normals 90° apart at one point no torus reproduces within 45°: always nullopt.
+TEST(FitTorusTest, ReturnsOnlyToriThatReproduceTheirSet) {
+  const char* kNames[] = {"meridian 60°",    "meridian 90°", "out of meridian 60°",
+                          "point off 1.5 r", "two tori",     "one point, normals 90° apart"};
+  for (int kind = 0; kind < 6; ++kind) {
+    int rejected = 0, total = 0;
+    for (uint64_t seed = 0; seed < 400; ++seed) {
+      RandomStream rng(seed, "torus_test.inconsistent");
+      const TestTorus t = RandomTorus(rng, 0.3, 0.7);
+      Eigen::Vector3d p[4], n[4];
+      SpreadMinimalSet(t, rng, kPi, p, n);
       const Eigen::Vector3d tangent = t.torus.axis.cross(p[2] - t.torus.center).normalized();
-      n[2] = Eigen::AngleAxisd(60 * kDegree, tangent) * n[2];
-    } else {
-      const TestTorus other = MakeTorus(t.torus.center + Eigen::Vector3d(0.5, 0.1, -0.2),
-                                        Tilt(t.torus.axis, 20 * kDegree, rng), 1.3 * t.R(),
-                                        0.8 * t.r());
-      Eigen::Vector3d q[4], m[4];
-      SpreadMinimalSet(other, rng, kPi, q, m);
-      p[2] = q[2], n[2] = m[2], p[3] = q[3], n[3] = m[3];
+      switch (kind) {
+        case 0:
+          n[2] = Eigen::AngleAxisd(60 * kDegree, tangent) * n[2];
+          break;
+        case 1:
+          n[2] = Eigen::AngleAxisd(90 * kDegree, tangent) * n[2];
+          break;
+        case 2:
+          n[2] = Eigen::AngleAxisd(60 * kDegree, tangent.cross(n[2])) * n[2];
+          break;
+        case 3:
+          p[2] += 1.5 * t.r() * n[2];
+          break;
+        case 4: {
+          const TestTorus other =
+              MakeTorus(t.torus.center + Eigen::Vector3d(0.5, 0.1, -0.2),
+                        Tilt(t.torus.axis, 20 * kDegree, rng), 1.3 * t.R(), 0.8 * t.r());
+          Eigen::Vector3d q[4], m[4];
+          SpreadMinimalSet(other, rng, kPi, q, m);
+          p[2] = q[2], n[2] = m[2], p[3] = q[3], n[3] = m[3];
+          break;
+        }
+        default:
+          p[3] = p[2];
+          n[3] = Eigen::AngleAxisd(90 * kDegree, tangent) * n[2];
+          break;
+      }
+      const std::optional<Torus> fit = FitTorus(p, n);
+      ++total;
+      if (!fit) {
+        ++rejected;
+        continue;
+      }
+      ASSERT_TRUE(IsValid(*fit));
+      for (int i = 0; i < 4; ++i) {
+        EXPECT_LE(Distance(*fit, p[i]), 0.5 * fit->minor_radius * (1 + 1e-9))
+            << kNames[kind] << ", seed " << seed;
+        EXPECT_GE(std::abs(NormalAt(*fit, p[i]).dot(n[i])), std::cos(45 * kDegree) - 1e-9)
+            << kNames[kind] << ", seed " << seed;
+      }
     }
-    const std::optional<Torus> fit = FitTorus(p, n);
-    ++total;
-    if (!fit) {
-      ++rejected;
-      continue;
-    }
-    // Whatever is returned passes the documented consistency gate for its own set.
-    ASSERT_TRUE(IsValid(*fit));
-    for (int i = 0; i < 4; ++i) {
-      EXPECT_LE(Distance(*fit, p[i]), 0.5 * fit->minor_radius * (1 + 1e-9)) << "seed " << seed;
-      EXPECT_GE(std::abs(NormalAt(*fit, p[i]).dot(n[i])), std::cos(45 * kDegree) - 1e-9)
-          << "seed " << seed;
+    std::printf("inconsistent sets, %s: %d of %d rejected\n", kNames[kind], rejected, total);
+    if (kind == 5) {
+      EXPECT_EQ(rejected, total);
     }
   }
-  std::printf("inconsistent sets: %d of %d rejected\n", rejected, total);
-  EXPECT_GE(rejected, total * 9 / 10);
+}
+
+// The gate is loose enough for noisy minimal sets, as RANSAC draws them from a scan: normals off
+// by a few degrees, points off by a fraction of the tube's radius.
+TEST(FitTorusTest, AcceptsNoisyConsistentSets) {
+  for (double normal_noise : {2.0, 5.0, 10.0}) {
+    int accepted = 0, close = 0;
+    const int kSets = 1000;
+    for (uint64_t seed = 0; seed < kSets; ++seed) {
+      RandomStream rng(seed, "torus_test.noisy_sets");
+      const TestTorus t = RandomTorus(rng, 0.2, 0.8);
+      Eigen::Vector3d p[4], n[4];
+      SpreadMinimalSet(t, rng, kPi, p, n);
+      for (int i = 0; i < 4; ++i) {
+        p[i] += 0.02 * t.r() * rng.Normal() * n[i];
+        n[i] = Tilt(n[i], normal_noise * kDegree * std::abs(rng.Normal()), rng);
+      }
+      const std::optional<Torus> fit = FitTorus(p, n);
+      if (!fit) continue;
+      ++accepted;
+      close += AxisAngle(fit->axis, t.torus.axis) < 10 * kDegree &&
+               std::abs(fit->major_radius - t.R()) < 0.2 * t.R() &&
+               std::abs(fit->minor_radius - t.r()) < 0.2 * t.r();
+    }
+    std::printf("normal noise %.0f°: %d of %d accepted, %d close to the torus\n", normal_noise,
+                accepted, kSets, close);
+    // Seeded floors a little under what the construction achieves (99.9/98.9/97.2 % accepted,
+    // 97/87/71 % close), so that a less robust construction fails.
+    const double accept_floor = normal_noise < 3 ? 0.99 : normal_noise < 6 ? 0.97 : 0.94;
+    const double close_floor = normal_noise < 3 ? 0.95 : normal_noise < 6 ? 0.83 : 0.65;
+    EXPECT_GE(accepted, accept_floor * kSets) << normal_noise;
+    EXPECT_GE(close, close_floor * kSets) << normal_noise;
+  }
 }
 
 // Random and nearly degenerate oriented quadruples: nullopt or a valid torus passing the
@@ -345,7 +402,8 @@ struct BruteTruth {
 BruteTruth NearestOnTorus(const TestTorus& t, const Eigen::Vector3d& p) {
   if (t.r() <= t.R()) {
     auto surface = [&](double theta, double psi) { return t.At(theta, psi); };
-    const NearestSample s = BruteForceNearest(surface, p, {0, 2 * kPi, true}, {0, 2 * kPi, true}, 128);
+    const NearestSample s =
+        BruteForceNearest(surface, p, {0, 2 * kPi, true}, {0, 2 * kPi, true}, 128);
     return {s.distance, s.s, s.t, false};
   }
   const double max_psi = t.MaxPsi();
@@ -355,8 +413,8 @@ BruteTruth NearestOnTorus(const TestTorus& t, const Eigen::Vector3d& p) {
       return sign * (max_psi - std::min(std::hypot(x, y), max_psi));
     };
     auto surface = [&](double x, double y) { return t.At(std::atan2(y, x), psi_of(x, y)); };
-    const NearestSample s = BruteForceNearest(surface, p, {-max_psi, max_psi, false},
-                                              {-max_psi, max_psi, false}, 128);
+    const NearestSample s =
+        BruteForceNearest(surface, p, {-max_psi, max_psi, false}, {-max_psi, max_psi, false}, 128);
     if (s.distance < best.distance) {
       best = {s.distance, std::atan2(s.t, s.s), psi_of(s.s, s.t), std::hypot(s.s, s.t) < 1e-3};
     }
@@ -409,7 +467,8 @@ TEST(TorusGeometryTest, DistanceAndNormalMatchTheBruteForceNearestPoint) {
       EXPECT_NEAR(normal.norm(), 1.0, 1e-12) << where;
       if (kind == 3 || kind == 6 || truth.at_cusp) continue;  // no unique nearest point
       auto surface = [&](double th, double ps) { return t.At(th, ps); };
-      Eigen::Vector3d expected = FiniteDifferenceNormal(surface, truth.theta, truth.psi, 1e-7, 1e-7);
+      Eigen::Vector3d expected =
+          FiniteDifferenceNormal(surface, truth.theta, truth.psi, 1e-7, 1e-7);
       // Away from the centre circle.
       const Eigen::Vector3d on = t.At(truth.theta, truth.psi);
       if (expected.dot(on - (t.torus.center + t.R() * t.Radial(truth.theta))) < 0) {
@@ -445,8 +504,9 @@ TEST(TorusGeometryTest, SpindleLemonIsNotPartOfTheSurface) {
   EXPECT_NEAR(Distance(spindle, {0, 0, 0}), cusp, 1e-15);
   EXPECT_NEAR(Distance(spindle, {0, 0, 0.5}), cusp - 0.5, 1e-15);
   EXPECT_NEAR(Distance(spindle, {0.5, 0, 0}), std::hypot(0.5, cusp), 1e-15);
-  EXPECT_NEAR(Distance(spindle, {0, 0, 3.0}), 3.0 - cusp, 1e-15);  // outside, above the cusp
-  EXPECT_NEAR(Distance(spindle, {3.0, 0, 0}), 0.0, 1e-15);         // the outer equator
+  // Above the cusp on the axis the tube is nearer (√10 − 2) than the cusp (3 − √3).
+  EXPECT_NEAR(Distance(spindle, {0, 0, 3.0}), std::sqrt(10.0) - 2.0, 1e-15);
+  EXPECT_NEAR(Distance(spindle, {3.0, 0, 0}), 0.0, 1e-15);  // the outer equator
 }
 
 TEST(TorusGeometryTest, SampleTorusLiesOnTheTorusWithItsNormals) {
@@ -477,14 +537,12 @@ TEST(TorusParameterizeTest, HasTheDocumentedMetricAwayFromTheSeams) {
       const double theta = Uniform(rng, 0, 2 * kPi), psi = Uniform(rng, -3.0, 3.0);
       const double h = 1e-5;
       const double speed = t.R() + t.r() * std::cos(psi);  // |∂X/∂θ|
-      const Eigen::Vector2d along_parallel =
-          (Parameterize(t.torus, t.At(theta + h / speed, psi)) -
-           Parameterize(t.torus, t.At(theta - h / speed, psi))) /
-          (2 * h);
-      const Eigen::Vector2d along_meridian =
-          (Parameterize(t.torus, t.At(theta, psi + h / t.r())) -
-           Parameterize(t.torus, t.At(theta, psi - h / t.r()))) /
-          (2 * h);
+      const Eigen::Vector2d along_parallel = (Parameterize(t.torus, t.At(theta + h / speed, psi)) -
+                                              Parameterize(t.torus, t.At(theta - h / speed, psi))) /
+                                             (2 * h);
+      const Eigen::Vector2d along_meridian = (Parameterize(t.torus, t.At(theta, psi + h / t.r())) -
+                                              Parameterize(t.torus, t.At(theta, psi - h / t.r()))) /
+                                             (2 * h);
       if (along_parallel.norm() > 100) {  // straddles the θ seam
         ++seam_skips;
         continue;
@@ -590,8 +648,9 @@ TEST_P(RefitTorusNoiseTest, RecoversThePerturbedTorusWithMargins) {
     ASSERT_TRUE(IsValid(*refit)) << "seed " << seed;
     const double center = (refit->center - t.torus.center).norm() / size;
     const double axis = AxisAngle(refit->axis, t.torus.axis);
-    const double radius = std::max(std::abs(refit->major_radius - t.R()),
-                                   std::abs(refit->minor_radius - t.r())) / size;
+    const double radius =
+        std::max(std::abs(refit->major_radius - t.R()), std::abs(refit->minor_radius - t.r())) /
+        size;
     EXPECT_LE(center, param.center_margin) << "seed " << seed;
     EXPECT_LE(axis, param.axis_margin) << "seed " << seed;
     EXPECT_LE(radius, param.radius_margin) << "seed " << seed;
@@ -612,10 +671,10 @@ TEST_P(RefitTorusNoiseTest, RecoversThePerturbedTorusWithMargins) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Noise, RefitTorusNoiseTest,
-                         ::testing::Values(NoiseCase{0.005, false, 1, 1, 1},
-                                           NoiseCase{0.02, false, 1, 1, 1},
-                                           NoiseCase{0.005, true, 1, 1, 1},
-                                           NoiseCase{0.02, true, 1, 1, 1}));
+                         ::testing::Values(NoiseCase{0.005, false, 0.0012, 0.08 * kDegree, 0.0006},
+                                           NoiseCase{0.02, false, 0.0045, 0.3 * kDegree, 0.0025},
+                                           NoiseCase{0.005, true, 0.0025, 0.2 * kDegree, 0.0017},
+                                           NoiseCase{0.02, true, 0.01, 0.8 * kDegree, 0.007}));
 
 TEST(RefitTorusTest, RejectsDegenerateSupportsAndStarts) {
   const TestTorus t = MakeTorus({0.5, -1, 2}, {0.2, 0.3, 1}, 2.0, 0.6);

@@ -47,8 +47,8 @@ struct Cylinder {
 };
 
 // The cone with its apex at `apex`, opening along the unit `axis` (pointing into the cone) with
-// half_angle in (0, π/2) radians. One nappe only: points behind the apex measure their distance
-// to the apex.
+// half_angle in (0, π/2) radians. One nappe only: points behind the apex (whose projection onto
+// the generator's line falls behind it) measure their distance to the apex.
 struct Cone {
   Eigen::Vector3d apex;
   Eigen::Vector3d axis;
@@ -57,7 +57,9 @@ struct Cone {
 
 // The points at distance minor_radius from the circle of major_radius around `center` in the
 // plane perpendicular to the unit `axis`. major_radius > 0, minor_radius > 0 (spindle tori with
-// minor ≥ major are allowed).
+// minor ≥ major are allowed: their surface is the outer part, which ends in two cusps on the axis;
+// the inner "lemon", where the far side's tube crosses the axis, is not part of it, and Distance
+// measures to the cusps there). The axis's sign is immaterial.
 struct Torus {
   Eigen::Vector3d center;
   Eigen::Vector3d axis;
@@ -108,9 +110,15 @@ Eigen::Vector3d NormalAt(const Shape& s, const Eigen::Vector3d& p);
 //   cylinder: (radius · angle, height along the axis from axis_point), the angle in (−π, π]
 //             from a reference direction that is a function of the axis only; an isometry of the
 //             unrolled surface;
-//   cone: (distance from the apex along the surface · angle · sin(half_angle), distance from the
-//          apex along the surface);
-//   torus: (major_radius · angle around the axis, minor_radius · angle around the tube).
+//   cone: the cone developed into the plane, an isometry away from the seam: with ℓ the
+//         projection's distance from the apex along the surface and φ in (−π, π] its angle about
+//         the axis from a reference direction that is a function of the axis only,
+//         (u, v) = ℓ·(sin β, cos β), β = φ·sin(half_angle) — to first order in φ
+//         (ℓ·φ·sin(half_angle), ℓ); (0, 0) behind the apex; the seam is the generator at φ = π;
+//   torus: (major_radius · θ, minor_radius · ψ), θ in (−π, π] about the axis from a reference
+//          direction that is a function of the axis only, ψ in (−π, π] about the tube from the
+//          outer equator (ψ > 0 towards +axis): v is arc length on the surface, u arc length on
+//          the centre circle (along a parallel, the surface's times R / (R + r·cos ψ)).
 // The frames are fixed functions of the shape's parameters (same shape → same coordinates).
 Eigen::Vector2d Parameterize(const Plane& s, const Eigen::Vector3d& p);
 Eigen::Vector2d Parameterize(const Sphere& s, const Eigen::Vector3d& p);
@@ -120,8 +128,9 @@ Eigen::Vector2d Parameterize(const Torus& s, const Eigen::Vector3d& p);
 Eigen::Vector2d Parameterize(const Shape& s, const Eigen::Vector3d& p);
 
 // The periods of the parameter domain in u and v (0 = not periodic): plane (0, 0); sphere
-// (2π·radius, 0); cylinder (2π·radius, 0); cone: u is periodic with a period that grows with v, so
-// (0, 0) is reported and the angle wraps are left to the bitmap's seam tolerance; torus
+// (2π·radius, 0); cylinder (2π·radius, 0); cone: the development is a sector of angle
+// 2π·sin(half_angle), not a periodic strip, so (0, 0) is reported and the seam is left to the
+// bitmap's seam tolerance (a nearly flat cone's sector nearly closes); torus
 // (2π·major_radius, 2π·minor_radius).
 Eigen::Vector2d DomainPeriods(const Shape& s);
 
@@ -136,6 +145,15 @@ Eigen::Vector2d DomainPeriods(const Shape& s);
 // pairs whose distances to the constructed centre / axis differ by more than a factor 1.5;
 // FitCylinder gives the axis a canonical sign (z > 0, then y > 0, then x > 0). Radii must be
 // finite, positive and at most 1e6 × the distance between the points.
+// FitCone intersects the three tangent planes — rejected when |n1 · (n2 × n3)| < 1e-6 (normals
+// of a plane, a cylinder, or two points on one generator) — and rejects an apex beyond 1e6 × the
+// points' bounding-box diagonal, a point within 1e-9 diagonals of the apex and half angles
+// outside (1°, 89°); the axis points into the cone. FitTorus takes the axis among the common
+// transversals of the four normal lines and rejects sets whose lines have a whole family of them
+// (points on one parallel or one meridian, a sphere's or a plane's points), and sets that the
+// constructed and polished torus does not reproduce with every point within 0.5 × minor_radius
+// and every normal within 45° (a loose gate: the detector's α and ε decide); the axis has
+// FitCylinder's canonical sign; radii as above, against the bounding-box diagonal.
 std::optional<Plane> FitPlane(std::span<const Eigen::Vector3d> points,
                               std::span<const Eigen::Vector3d> normals);
 std::optional<Sphere> FitSphere(std::span<const Eigen::Vector3d> points,
@@ -160,6 +178,11 @@ std::optional<Shape> FitMinimal(ShapeType type, std::span<const Eigen::Vector3d>
 // is exact (total least squares); sphere and cylinder run Levenberg–Marquardt from `initial`,
 // which must be near enough (a RANSAC candidate) — the cylinder's axis must turn by < 90°. The
 // refitted plane's normal and cylinder's axis keep the sign of initial's.
+// Cone and torus also ignore the normals and need at least 6 and 7 points; Levenberg–Marquardt on
+// the signed geometric distance from `initial`, nullopt as above (a support on one circle
+// determines neither) and for a half angle leaving (0, π/2) or an apex or torus centre beyond
+// 1e6 × the diagonal from the support's centroid. The cone's axis keeps pointing into the cone,
+// the torus's keeps initial's sign.
 std::optional<Plane> RefitPlane(const Plane& initial, std::span<const Eigen::Vector3d> points,
                                 std::span<const Eigen::Vector3d> normals);
 std::optional<Sphere> RefitSphere(const Sphere& initial, std::span<const Eigen::Vector3d> points,
