@@ -8,8 +8,6 @@
 // "lemon" (the other side's arc crossing the axis) is not part of the documented point set.
 #include <algorithm>
 #include <array>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 
 #include "Eigen/Eigenvalues"
@@ -27,11 +25,6 @@ namespace {
 // one point (a sphere, or four points on one parallel circle), four coplanar normal lines (one
 // meridian), parallel normals (a plane) — and the axis is not determined.
 constexpr double kMinTransversalRank = 1e-6;
-// Noisy normal lines may have no real transversal: the quadratic of the Plücker constraint has
-// complex roots. When its two eigenvalues have the same sign but the smaller is below this
-// fraction of the larger, the lines nearly have a (double) transversal and the line of least
-// violation is kept as the only axis candidate; otherwise the set is rejected.
-constexpr double kMaxNonRealRatio = 1e-2;
 // The in-meridian part of a point's normal must be at least this long: a normal line meets the
 // axis only if it lies in its point's meridian (exactly so for a real transversal).
 constexpr double kMinInMeridian = 0.5;
@@ -40,11 +33,12 @@ constexpr double kMinInMeridian = 0.5;
 // (a cylinder's points).
 constexpr double kMinProfileRank = 1e-9;
 // A candidate must reproduce its own minimal set loosely: every point within this fraction of the
-// minor radius of the tube circle, every normal within kMaxNormalDeviation of the torus's. Only
-// gross inconsistency is rejected here (four oriented points that no torus fits, the wrong one of
-// the two transversals); the detector checks the minimal set against its own ε and α (§4.2).
+// minor radius of the tube, every normal within 45° of the torus's. Only gross inconsistency is
+// rejected here (four oriented points that no torus fits, the wrong one of the two transversals):
+// the detector checks the minimal set against its own ε and α (§4.2), which this gate must not
+// pre-empt.
 constexpr double kMaxPointDeviation = 0.5;
-constexpr double kMinNormalCosine = 0.7071067811865476;  // 45°
+constexpr double kMinNormalCosine = 0.7071067811865476;  // cos 45°
 
 struct Meridian {
   double h;                // height along the axis
@@ -76,7 +70,7 @@ struct Foot {
 
 Foot NearestOnProfile(double major, double minor, double rho, double h) {
   const double dr = rho - major;
-  const double length = std::hypot(dr, h);
+  const double length = std::sqrt(dr * dr + h * h);  // not std::hypot: slower, and no overflow here
   // At the tube's centre every point of the circle is nearest; the outer equator is a fixed pick
   // that belongs to the torus for every major > 0.
   if (!(length > 0.0)) return {minor, 1.0, 0.0};
@@ -85,7 +79,7 @@ Foot NearestOnProfile(double major, double minor, double rho, double h) {
   // A spindle torus whose radial projection falls across the axis: the nearest point of the arc
   // is its end on the axis, at height ±√(minor² − major²) (minor > major here, since c ≥ −1).
   const double end = std::copysign(std::sqrt(minor * minor - major * major), h);
-  return {std::hypot(rho, h - end), -major / minor, end / minor};
+  return {std::sqrt(rho * rho + (h - end) * (h - end)), -major / minor, end / minor};
 }
 
 bool AllFinite(std::span<const Eigen::Vector3d> v) {
@@ -98,11 +92,6 @@ Eigen::Vector3d Centroid(std::span<const Eigen::Vector3d> points) {
   return sum / static_cast<double>(points.size());
 }
 
-struct Candidate {
-  Torus torus;    // in the fit's normalised coordinates
-  double misfit;  // Σ relative point deviations² + Σ normal sines²
-};
-
 // The profile of the four points about the axis through `origin` along the unit `axis`: the
 // circle whose centre is (major, h0) in the meridian, from the points (Kåsa's algebraic circle,
 // weighted to lengths) and the in-meridian normal lines through the centre (linear in it), eight
@@ -110,9 +99,9 @@ struct Candidate {
 // distance of the points from the centre. Both kinds of equation are exact for a torus; the
 // normal lines keep the fit determined when the points are close together on the tube and the
 // points when the normals are parallel.
-std::optional<Candidate> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
-                                    const std::array<Eigen::Vector3d, 4>& n,
-                                    const Eigen::Vector3d& origin, const Eigen::Vector3d& axis) {
+std::optional<Torus> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
+                                const std::array<Eigen::Vector3d, 4>& n,
+                                const Eigen::Vector3d& origin, const Eigen::Vector3d& axis) {
   std::array<Meridian, 4> m;
   std::array<Eigen::Vector2d, 4> q, dir;  // (ρ, h) and the in-meridian normal
   Eigen::Matrix<double, 8, 3> a;
@@ -143,21 +132,95 @@ std::optional<Candidate> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
   for (const Eigen::Vector2d& qi : q) minor += (qi - center).norm();
   minor /= 4.0;
   const double major = center.x();
-  if (std::getenv("TDBG")) std::fprintf(stderr, "   profile R %g h0 %g r %g sv %g %g %g\n", center.x(), center.y(), minor, sv[0], sv[1], sv[2]);
   if (!(major > 0.0) || !(minor > 0.0) || !std::isfinite(major) || !std::isfinite(minor) ||
       !std::isfinite(center.y())) {
     return std::nullopt;
   }
-  Candidate c{{origin + center.y() * axis, axis, major, minor}, 0.0};
+  return Torus{origin + center.y() * axis, axis, major, minor};
+}
+
+// The gate: `t` reproduces every oriented point within kMaxPointDeviation and kMinNormalCosine.
+bool Reproduces(const Torus& t, const std::array<Eigen::Vector3d, 4>& p,
+                const std::array<Eigen::Vector3d, 4>& n) {
   for (int i = 0; i < 4; ++i) {
-    const Foot f = NearestOnProfile(major, minor, q[i].x(), q[i].y());
-    const double deviation = f.distance / minor;
-    // The 3D normals are unit; the torus's is (cos ψ·radial + sin ψ·axis).
-    const double cosine = std::abs(n[i].dot(f.cos_psi * m[i].radial + f.sin_psi * axis));
-    if (!(deviation <= kMaxPointDeviation) || !(cosine >= kMinNormalCosine)) return std::nullopt;
-    c.misfit += deviation * deviation + (1.0 - cosine * cosine);
+    const Meridian m = Decompose(t.center, t.axis, p[i]);
+    const Foot f = NearestOnProfile(t.major_radius, t.minor_radius, m.rho, m.h);
+    const double cosine = std::abs(n[i].dot(f.cos_psi * m.radial + f.sin_psi * t.axis));
+    if (!(f.distance <= kMaxPointDeviation * t.minor_radius) || !(cosine >= kMinNormalCosine)) {
+      return false;
+    }
   }
-  return c;
+  return true;
+}
+
+// The constructed torus from noisy oriented points inherits the noise of the transversal, which
+// normal lines amplify; a few Levenberg–Marquardt steps over all seven parameters on the four
+// oriented points (x as in TorusProblem) take it to the torus that fits them best. Residuals per
+// point: |p − c_circle(p)| − minor, and minor · (n × normal), the normal's deviation as the
+// displacement it makes at the tube's centre (the same for −n). 16 residuals, 7 parameters; a
+// numeric Jacobian is plenty for 4 points.
+struct OrientedTorusProblem {
+  const std::array<Eigen::Vector3d, 4>& p;
+  const std::array<Eigen::Vector3d, 4>& n;
+  Eigen::Vector3d center0, axis0, b1, b2;
+
+  Torus At(const Eigen::VectorXd& x) const {
+    const Eigen::Vector3d u = axis0 + x[3] * b1 + x[4] * b2;
+    return {center0 + x.head<3>(), u.normalized(), x[5], x[6]};
+  }
+  bool Residuals(const Eigen::VectorXd& x, Eigen::VectorXd* r) const {
+    if (!(x[5] > 0.0) || !(x[6] > 0.0)) return false;
+    const Torus t = At(x);
+    r->resize(16);
+    for (int i = 0; i < 4; ++i) {
+      const Meridian m = Decompose(t.center, t.axis, p[i]);
+      const double dr = m.rho - t.major_radius;
+      const double length = std::sqrt(dr * dr + m.h * m.h);
+      const Eigen::Vector3d normal =
+          length > 0.0 ? Eigen::Vector3d((dr * m.radial + m.h * t.axis) / length) : m.radial;
+      (*r)[4 * i] = length - t.minor_radius;
+      r->segment<3>(4 * i + 1) = t.minor_radius * n[i].cross(normal);
+    }
+    return true;
+  }
+  bool Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const {
+    if (!Residuals(x, r)) return false;
+    // The coordinates are normalised to the set's extent: every parameter has size ~1.
+    const Eigen::VectorXd typical = Eigen::VectorXd::Ones(7);
+    auto residuals = [this](const Eigen::VectorXd& y, Eigen::VectorXd* ry) {
+      return Residuals(y, ry);
+    };
+    return !jacobian || internal::NumericJacobian(residuals, x, typical, 16, jacobian);
+  }
+};
+
+// ½ Σ of OrientedTorusProblem's squared residuals at `t` (nullopt for radii that are not positive).
+std::optional<double> OrientedCost(const Torus& t, const std::array<Eigen::Vector3d, 4>& p,
+                                   const std::array<Eigen::Vector3d, 4>& n) {
+  const OrientedTorusProblem problem{p, n, t.center, t.axis, {}, {}};
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(7), r;
+  x[5] = t.major_radius;
+  x[6] = t.minor_radius;
+  if (!problem.Residuals(x, &r)) return std::nullopt;
+  return 0.5 * r.squaredNorm();
+}
+
+std::optional<Torus> Polish(const Torus& start, const std::array<Eigen::Vector3d, 4>& p,
+                            const std::array<Eigen::Vector3d, 4>& n) {
+  OrientedTorusProblem problem{p, n, start.center, start.axis, {}, {}};
+  internal::PerpendicularBasis(start.axis, &problem.b1, &problem.b2);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(7);
+  x0[5] = start.major_radius;
+  x0[6] = start.minor_radius;
+  internal::LeastSquaresOptions options;
+  options.max_iterations = 20;  // a polish: 5–15 steps from a torus's start; more is not a torus
+  const internal::LeastSquaresResult fit = internal::MinimizeLeastSquares(problem, x0, options);
+  // Not converging within the cap is no failure here: the best point reached is judged by
+  // Reproduces.
+  if (!fit.x.allFinite() || !(fit.x[5] > 0.0) || !(fit.x[6] > 0.0)) return std::nullopt;
+  const Torus t = problem.At(fit.x);
+  if (!t.center.allFinite() || !t.axis.allFinite()) return std::nullopt;
+  return t;
 }
 
 // x = (center − center0, δ1, δ2, major, minor) with axis = normalise(axis0 + δ1·b1 + δ2·b2): see
@@ -180,7 +243,7 @@ struct TorusProblem {
       const auto row = static_cast<Eigen::Index>(i);
       const Meridian m = Decompose(center, axis, points[i]);
       const double dr = m.rho - major;
-      const double length = std::hypot(dr, m.h);
+      const double length = std::sqrt(dr * dr + m.h * m.h);
       (*r)[row] = length - minor;
       if (!jacobian) continue;
       if (!(length > 0.0)) {  // on the centre circle: only the minor radius acts to first order
@@ -229,14 +292,16 @@ Eigen::Vector2d Parameterize(const Torus& s, const Eigen::Vector3d& p) {
 // its axis). A line (d, m) in Plücker coordinates meets the normal line (n_i, p_i × n_i) iff
 // d · (p_i × n_i) + m · n_i = 0: four linear equations whose solutions form a 2D space
 // span(X, Y); the lines among them satisfy the quadratic Plücker constraint d · m = 0, which gives
-// the (generically two) transversals. For each, the points' profile in the meridian (height,
-// distance from the axis) lies on the tube circle around (major, 0): FitProfile fits it, and the
-// candidate that reproduces the points and normals best is returned. The normals' signs do not
-// matter. Computed in coordinates centred on the set and scaled to its extent.
+// the (generically two) transversals, or, for noisy normals without a real one, the line of least
+// violation. For each, the points' profile in the meridian (height, distance from the axis) lies
+// on the tube circle around (major, 0): FitProfile fits it, Polish refines the seven parameters on
+// the four oriented points (exact data stays exact), and the first candidate, by the fit of its
+// start, that still reproduces the points and normals within the gate is returned. The normals'
+// signs do not matter. Computed in coordinates centred on the set and scaled to its extent.
 // nullopt: wrong sizes, non-finite input or zero normals, a family of transversals
-// (kMinTransversalRank), no real transversal (kMaxNonRealRatio), no candidate whose profile fits
-// (kMinInMeridian, kMinProfileRank, kMaxPointDeviation, kMinNormalCosine), or radii that are not
-// positive or beyond kMaxRadiusPerExtent extents.
+// (kMinTransversalRank), no candidate with a determined profile (kMinInMeridian,
+// kMinProfileRank) that passes the gate after polishing (kMaxPointDeviation, kMinNormalCosine),
+// or radii that are not positive or beyond kMaxRadiusPerExtent extents.
 std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
                               std::span<const Eigen::Vector3d> normals) {
   if (points.size() != 4 || normals.size() != 4) return std::nullopt;
@@ -265,7 +330,6 @@ std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(q);
   const Eigen::Vector2d lambda = eigen.eigenvalues();  // ascending
   const Eigen::Matrix2d v = eigen.eigenvectors();
-  if (std::getenv("TDBG")) std::fprintf(stderr, "sv %g %g %g %g  lambda %g %g\n", sv[0], sv[1], sv[2], sv[3], lambda[0], lambda[1]);
   std::array<Eigen::Vector2d, 2> roots;
   int root_count = 0;
   if (lambda[0] <= 0.0 && lambda[1] >= 0.0) {
@@ -274,14 +338,16 @@ std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
     roots[1] = std::sqrt(lambda[1]) * v.col(0) - std::sqrt(-lambda[0]) * v.col(1);
     root_count = 2;
   } else {
-    const int small = std::abs(lambda[0]) <= std::abs(lambda[1]) ? 0 : 1;
-    if (!(std::abs(lambda[small]) <= kMaxNonRealRatio * std::abs(lambda[1 - small]))) {
-      return std::nullopt;
-    }
-    roots[0] = v.col(small);
+    // Noisy normal lines may have no real transversal (a complex pair): the line of least
+    // violation of d · m = 0 is the start, and the polish below finds the torus if there is one.
+    roots[0] = v.col(std::abs(lambda[0]) <= std::abs(lambda[1]) ? 0 : 1);
     root_count = 1;
   }
-  std::optional<Candidate> best;
+  // The starts, best first by their oriented residuals; the first that passes the gate after
+  // polishing is returned. The wrong transversal's start fits worse, and is polished (the costly
+  // part) only when the better one fails.
+  std::array<std::pair<double, Torus>, 2> starts;
+  int start_count = 0;
   for (int k = 0; k < root_count; ++k) {
     const Eigen::Matrix<double, 6, 1> line = roots[k][0] * x + roots[k][1] * y;
     const Eigen::Vector3d d = line.head<3>(), m = line.tail<3>();
@@ -290,13 +356,28 @@ std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
     const Eigen::Vector3d axis = d / d_norm;
     const Eigen::Vector3d origin = axis.cross(m / d_norm);  // the foot from the origin
     if (!origin.allFinite() || !(origin.norm() <= internal::kMaxRadiusPerExtent)) continue;
-    std::optional<Candidate> c = FitProfile(p, n, origin, axis);
-    if (std::getenv("TDBG")) std::fprintf(stderr, " cand %d dnorm %g ok %d misfit %g\n", k, d_norm, c.has_value(), c ? c->misfit : -1.0);
-    if (c && (!best || c->misfit < best->misfit)) best = c;
+    const std::optional<Torus> start = FitProfile(p, n, origin, axis);
+    if (!start) continue;
+    const std::optional<double> cost = OrientedCost(*start, p, n);
+    if (cost) starts[start_count++] = {*cost, *start};
+  }
+  if (start_count == 2 && starts[1].first < starts[0].first) std::swap(starts[0], starts[1]);
+  std::optional<Torus> best;
+  for (int k = 0; k < start_count && !best; ++k) {
+    const std::optional<Torus> polished = Polish(starts[k].second, p, n);
+    if (polished && Reproduces(*polished, p, n)) best = polished;
   }
   if (!best) return std::nullopt;
-  const Torus torus{centroid + extent * best->torus.center, best->torus.axis,
-                    extent * best->torus.major_radius, extent * best->torus.minor_radius};
+  // The axis's sign is immaterial to a torus; a canonical one (z > 0, ties broken by y, then x, as
+  // FitCylinder's) makes the result, and so its Parameterize frame, independent of which
+  // transversal root and which normal signs produced it.
+  Eigen::Vector3d axis = best->axis;
+  if (axis.z() < 0.0 ||
+      (axis.z() == 0.0 && (axis.y() < 0.0 || (axis.y() == 0.0 && axis.x() < 0.0)))) {
+    axis = -axis;
+  }
+  const Torus torus{centroid + extent * best->center, axis, extent * best->major_radius,
+                    extent * best->minor_radius};
   if (!torus.center.allFinite() || !torus.axis.allFinite() ||
       !internal::PlausibleRadius(torus.major_radius, extent) ||
       !internal::PlausibleRadius(torus.minor_radius, extent)) {
