@@ -22,6 +22,8 @@ void RegisterEstimate(CLI::App& app, RunFunction& run);
 // DIR/primitives.json.
 void RegisterDetect(CLI::App& app, RunFunction& run);
 
+void RegisterReconstruct(CLI::App& app, RunFunction& run);
+
 }  // namespace primesh::cli
 
 #endif  // PRIMESH_CLIENT_COMMANDS_H_

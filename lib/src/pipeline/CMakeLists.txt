@@ -1,0 +1,4 @@
+primesh_library(NAME pipeline
+  SRCS artifacts.cc reconstruct.cc
+  DEPS primesh::export primesh::detect primesh::estimate primesh::io absl::strings
+       nlohmann_json::nlohmann_json)

@@ -1,0 +1,115 @@
+#include "primesh/pipeline/artifacts.h"
+
+#include <filesystem>
+#include <span>
+
+#include "nlohmann/json.hpp"
+#include "primesh/export/estimates_ply.h"
+#include "primesh/export/primitives_json.h"
+#include "primesh/io/write_file.h"
+
+namespace primesh::pipeline {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+std::string_view OrientationName(estimate::NormalOrientation o) {
+  switch (o) {
+    case estimate::NormalOrientation::kAuto:
+      return "auto";
+    case estimate::NormalOrientation::kTowardsViewpoint:
+      return "towards_viewpoint";
+    case estimate::NormalOrientation::kPropagate:
+      return "propagate";
+    case estimate::NormalOrientation::kNone:
+      return "none";
+  }
+  return "auto";
+}
+
+Json EstimateOptionsJson(const estimate::EstimateOptions& o) {
+  Json j = {{"initial_neighbors", o.initial_neighbors},
+            {"growth", o.growth},
+            {"max_level", o.max_level},
+            {"max_eigenvalue_ratio", o.max_eigenvalue_ratio},
+            {"min_level_neighbors", o.min_level_neighbors},
+            {"min_planarity", o.min_planarity},
+            {"min_normal_agreement", o.min_normal_agreement},
+            {"noise_radius_factor", o.noise_radius_factor},
+            {"smoothing_radius_factor", o.smoothing_radius_factor},
+            {"reciprocity_ratio", o.reciprocity_ratio},
+            {"orientation", OrientationName(o.orientation)}};
+  j["viewpoint"] =
+      o.viewpoint ? Json{o.viewpoint->x(), o.viewpoint->y(), o.viewpoint->z()} : Json(nullptr);
+  return j;
+}
+
+Json DetectOptionsJson(const detect::DetectOptions& o) {
+  return {{"sigma_factor", o.sigma_factor},
+          {"min_sigma_fraction_of_radius", o.min_sigma_fraction_of_radius},
+          {"max_normal_deviation_degrees", o.max_normal_deviation_degrees},
+          {"probability", o.probability},
+          {"min_support", o.min_support},
+          {"bitmap_cell_factor", o.bitmap_cell_factor},
+          {"simpler_shape_support_ratio", o.simpler_shape_support_ratio},
+          {"redundant_support_ratio", o.redundant_support_ratio},
+          {"planes", o.planes},
+          {"spheres", o.spheres},
+          {"cylinders", o.cylinders},
+          {"cones", o.cones},
+          {"tori", o.tori},
+          {"candidates_per_round", o.candidates_per_round}};
+}
+
+std::string InDir(const std::string& dir, std::string_view file) {
+  return (std::filesystem::path(dir) / file).string();
+}
+
+}  // namespace
+
+std::string ReportJson(const ReportInput& input, const ReconstructOptions& options, int threads,
+                       const Reconstruction& r) {
+  Json timings = Json::object();
+  for (const StageTiming& t : r.timings) timings[t.stage] = t.seconds;
+  timings["total"] = r.total_seconds;
+  Json report = {
+      {"input", {{"file", input.file}, {"format", input.format}, {"encoding", input.encoding}}},
+      {"points",
+       {{"read", input.points},
+        {"dropped", input.dropped},
+        {"outliers", r.estimates.outlier_count()}}},
+      {"shapes", r.detection.primitives.size()},
+      {"curves", 0},
+      {"timings_s", timings},
+      {"threads", threads},
+      {"seed", options.seed},
+      {"detection",
+       {{"min_support", r.detection.min_support},
+        {"candidates_drawn", r.detection.candidates_drawn},
+        {"replaced_by_simpler", r.detection.replaced_by_simpler},
+        {"redundant_removed", r.detection.redundant_removed},
+        {"reassigned_points", r.detection.reassigned_points}}},
+      {"options",
+       {{"estimate", EstimateOptionsJson(options.estimate)},
+        {"detect", DetectOptionsJson(options.detect)}}}};
+  return report.dump(2) + "\n";
+}
+
+absl::Status WriteArtifacts(const std::string& dir, const ReportInput& input,
+                            const ReconstructOptions& options, int threads,
+                            const cloud::PointCloud& cloud, const Reconstruction& r) {
+  if (absl::Status s = exporter::WriteEstimatesPly(
+          InDir(dir, kLabelsFile), cloud, r.estimates,
+          {{"primitive", std::span<const int32_t>(r.detection.labels)}});
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s =
+          exporter::WritePrimitivesJson(InDir(dir, kPrimitivesFile), r.detection.primitives);
+      !s.ok()) {
+    return s;
+  }
+  return io::WriteFileAtomically(InDir(dir, kReportFile), ReportJson(input, options, threads, r));
+}
+
+}  // namespace primesh::pipeline

@@ -1,0 +1,87 @@
+#include "primesh/pipeline/reconstruct.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "primesh/core/absl_compat.h"
+
+namespace primesh::pipeline {
+namespace {
+
+struct StageWeight {
+  std::string_view stage;
+  double weight;
+};
+
+// Shares of the run time on the bundled room scan (112k points: estimate 0.7 s, detect 2–20 s
+// depending on how much clutter it has to rule out) and on the generated 600k room (2.7 s and
+// 1.9 s): detection takes about as long as estimation or longer.
+constexpr std::array<StageWeight, 2> kStageWeights = {{{"estimate", 0.4}, {"detect", 0.6}}};
+
+absl::Status InStage(std::string_view stage, const absl::Status& status) {
+  if (status.ok() || absl::IsCancelled(status) || absl::IsDeadlineExceeded(status)) return status;
+  return absl::Status(status.code(), absl::StrCat(Absl(stage), ": ", status.message()));
+}
+
+class StageClock {
+ public:
+  explicit StageClock(std::vector<StageTiming>& timings) : timings_(timings) {}
+  void Finish(std::string_view stage) {
+    const auto now = std::chrono::steady_clock::now();
+    timings_.push_back({std::string(stage), std::chrono::duration<double>(now - last_).count()});
+    last_ = now;
+  }
+
+ private:
+  std::vector<StageTiming>& timings_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+absl::Status ReconstructOptions::Validate() const {
+  if (absl::Status s = estimate.Validate(); !s.ok()) return InStage("estimate", s);
+  if (absl::Status s = detect.Validate(); !s.ok()) return InStage("detect", s);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Reconstruction> Reconstruct(const cloud::PointCloud& cloud,
+                                           const ReconstructOptions& options, RunContext& context) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (cloud.empty()) return absl::InvalidArgumentError("the cloud has no points");
+  const auto start = std::chrono::steady_clock::now();
+  Reconstruction result;
+  StageClock clock(result.timings);
+
+  absl::StatusOr<estimate::PointEstimates> estimates =
+      estimate::Estimate(cloud, options.estimate, context);
+  if (!estimates.ok()) return InStage("estimate", estimates.status());
+  result.estimates = *std::move(estimates);
+  clock.Finish("estimate");
+
+  detect::DetectOptions detect_options = options.detect;
+  detect_options.seed = options.seed;
+  absl::StatusOr<detect::Detection> detection =
+      detect::Detect(cloud, result.estimates, detect_options, context);
+  if (!detection.ok()) return InStage("detect", detection.status());
+  result.detection = *std::move(detection);
+  clock.Finish("detect");
+
+  result.total_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+double OverallFraction(std::string_view stage, double fraction) {
+  double done = 0.0;
+  for (const StageWeight& w : kStageWeights) {
+    if (w.stage == stage) return done + w.weight * std::clamp(fraction, 0.0, 1.0);
+    done += w.weight;
+  }
+  return 0.0;
+}
+
+}  // namespace primesh::pipeline
