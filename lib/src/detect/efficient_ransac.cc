@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 #include "bitmap.h"
 #include "competition.h"
@@ -163,7 +164,10 @@ class Detector {
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
                                                  std::span<const uint32_t> members) const;
   bool LooselySupports(const Shape& shape, uint32_t i) const;
-  absl::Status Extract(size_t best);
+  // Whether a shape was added (the candidate may go back re-scored, or fall below ν).
+  absl::StatusOr<bool> Extract(size_t best);
+  // The best candidate when §4.1's rule says it is time to extract it.
+  std::optional<size_t> Extractable() const;
   void Finish(Detection& out);
 
   WorkingSet ws_;
@@ -312,7 +316,7 @@ std::vector<uint32_t> Detector::ConnectedSupport(const Shape& shape) const {
   return out;
 }
 
-absl::Status Detector::Extract(size_t best) {
+absl::StatusOr<bool> Detector::Extract(size_t best) {
   Shape shape = candidates_[best].shape;
   const int level = candidates_[best].level;
   std::vector<uint32_t> support = ConnectedSupport(shape);
@@ -330,7 +334,7 @@ absl::Status Detector::Extract(size_t best) {
     c.subsets = subset_count();
     c.tested = static_cast<uint32_t>(remaining_);
     c.hits = score;
-    return absl::OkStatus();
+    return false;
   }
   candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
   // Refit on the connected support, then take the support of the refitted shape (§4.5).
@@ -347,7 +351,7 @@ absl::Status Detector::Extract(size_t best) {
     shape = *refit;
     support = std::move(refit_support);
   }
-  if (support.size() < min_support_) return absl::OkStatus();
+  if (support.size() < min_support_) return false;
   // A near-flat sphere or cylinder that is really a plane scores like the plane: the simpler
   // shape takes the support when it explains it as well.
   if (std::optional<Shape> simpler = internal::SimplerShape(
@@ -359,7 +363,7 @@ absl::Status Detector::Extract(size_t best) {
       ++replaced_at_extraction_;
     }
   }
-  if (support.size() < min_support_) return absl::OkStatus();
+  if (support.size() < min_support_) return false;
   const int32_t id = static_cast<int32_t>(shapes_.size());
   shapes_.push_back(shape);
   for (uint32_t i : support) {
@@ -372,7 +376,25 @@ absl::Status Detector::Extract(size_t best) {
   for (Candidate& c : candidates_) c.subsets = c.hits = c.tested = 0;
   std::vector<size_t> all(candidates_.size());
   for (size_t c = 0; c < all.size(); ++c) all[c] = c;
-  return EvaluateAll(std::move(all));
+  PRIMESH_RETURN_IF_ERROR(EvaluateAll(std::move(all)));
+  return true;
+}
+
+std::optional<size_t> Detector::Extractable() const {
+  if (candidates_.empty()) return std::nullopt;
+  size_t best = 0;
+  for (size_t c = 1; c < candidates_.size(); ++c) {
+    if (Better(candidates_[c], candidates_[best])) best = c;
+  }
+  const Candidate& b = candidates_[best];
+  const double n = Expected(b);
+  const double p = DrawProbability(n, MinimalSetSize(TypeOf(b.shape)));
+  // §4.1: extract once a better candidate would have been drawn by now with probability p.
+  if (n >= kMinMeanWeight * min_support_ &&
+      std::pow(1.0 - std::min(p, 1.0), static_cast<double>(draws_)) < 1.0 - options_.probability) {
+    return best;
+  }
+  return std::nullopt;
 }
 
 absl::Status Detector::Run(Detection& out) {
@@ -386,21 +408,16 @@ absl::Status Detector::Run(Detection& out) {
       return c.subsets > 0 && Expected(c) + Spread(c) < kMinMeanWeight * min_support_;
     });
     PRIMESH_RETURN_IF_ERROR(Refine());
-    if (!candidates_.empty()) {
-      size_t best = 0;
-      for (size_t c = 1; c < candidates_.size(); ++c) {
-        if (Better(candidates_[c], candidates_[best])) best = c;
-      }
-      const Candidate& b = candidates_[best];
-      const double n = Expected(b);
-      const double p = DrawProbability(n, MinimalSetSize(TypeOf(b.shape)));
-      // §4.1: extract once a better candidate would have been drawn by now with probability p.
-      if (n >= kMinMeanWeight * min_support_ &&
-          std::pow(1.0 - std::min(p, 1.0), static_cast<double>(draws_)) < miss) {
-        PRIMESH_RETURN_IF_ERROR(Extract(best));
-        continue;
-      }
+    // Extraction may fail (the connected support falls below ν, or the candidate goes back with
+    // its exact score): then the next one is tried, and the stopping rule below still applies —
+    // else clutter, whose candidates keep qualifying and keep failing, would run to kMaxDraws.
+    bool added = false;
+    while (!added) {
+      const std::optional<size_t> best = Extractable();
+      if (!best) break;
+      PRIMESH_ASSIGN_OR_RETURN(added, Extract(*best));
     }
+    if (added) continue;
     // §4.1's stopping rule: a shape of ν points would have been drawn with probability p.
     const double p_min = DrawProbability(static_cast<double>(min_support_), max_minimal_);
     const double missed = std::pow(1.0 - std::min(p_min, 1.0), static_cast<double>(draws_));
