@@ -31,6 +31,18 @@ std::vector<Shape> Guesses(const Shape& shape, const std::vector<Eigen::Vector3d
     double r = 0;
     for (const auto& x : p) r += (x - t->center).norm();
     guesses.push_back(Sphere{t->center, r / static_cast<double>(p.size())});
+    // A torus of huge major radius bent round a straight tube: the cylinder along the tube at
+    // the points' centroid.
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& x : p) centroid += x;
+    centroid /= static_cast<double>(p.size());
+    Eigen::Vector3d radial = centroid - t->center;
+    radial -= radial.dot(t->axis) * t->axis;
+    const Eigen::Vector3d tangent = t->axis.cross(radial).normalized();
+    if (tangent.allFinite()) {
+      guesses.push_back(
+          Cylinder{t->center + t->major_radius * radial.normalized(), tangent, t->minor_radius});
+    }
   }
   if (const Cone* c = std::get_if<Cone>(&shape)) {
     double r = 0;
@@ -46,9 +58,9 @@ std::vector<Shape> Guesses(const Shape& shape, const std::vector<Eigen::Vector3d
 
 }  // namespace
 
-std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> support,
-                                  const WorkingSet& points, double ratio,
-                                  const bool (&enabled)[kShapeTypeCount]) {
+std::vector<Shape> SimplerContenders(const Shape& shape, std::span<const uint32_t> support,
+                                     const WorkingSet& points,
+                                     const bool (&enabled)[kShapeTypeCount]) {
   std::vector<Eigen::Vector3d> p, n;
   p.reserve(support.size());
   n.reserve(support.size());
@@ -57,16 +69,24 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
     n.push_back(points.normal[i]);
   }
   const int dof = DegreesOfFreedom(TypeOf(shape));
+  std::vector<Shape> contenders;
   for (const Shape& guess : Guesses(shape, p)) {
     if (!enabled[static_cast<int>(TypeOf(guess))] || DegreesOfFreedom(TypeOf(guess)) >= dof) {
       continue;
     }
-    const std::optional<Shape> refit = Refit(guess, p, n);
-    if (!refit) continue;
+    if (std::optional<Shape> refit = Refit(guess, p, n)) contenders.push_back(*refit);
+  }
+  return contenders;
+}
+
+std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> support,
+                                  const WorkingSet& points, double ratio,
+                                  const bool (&enabled)[kShapeTypeCount]) {
+  for (const Shape& contender : SimplerContenders(shape, support, points, enabled)) {
     size_t supported = 0;
-    for (uint32_t i : support) supported += points.Supports(*refit, i);
+    for (uint32_t i : support) supported += points.Supports(contender, i);
     if (static_cast<double>(supported) >= ratio * static_cast<double>(support.size())) {
-      return refit;  // the guesses come simplest first
+      return contender;  // the contenders come simplest first
     }
   }
   return std::nullopt;

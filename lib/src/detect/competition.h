@@ -6,11 +6,18 @@
 
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "primesh/detect/shapes.h"
 #include "working_set.h"
 
 namespace primesh::detect::internal {
+
+// The simpler enabled shapes (lower degrees of freedom than `shape`) fitted by least squares to
+// the working-set points `support`, simplest first: the contenders against `shape`.
+std::vector<Shape> SimplerContenders(const Shape& shape, std::span<const uint32_t> support,
+                                     const WorkingSet& points,
+                                     const bool (&enabled)[kShapeTypeCount]);
 
 // The simplest enabled shape of lower degrees of freedom than `shape` that the working-set points
 // `support` support in at least `ratio` × their number, or nullopt. `enabled[t]` tells whether

@@ -113,14 +113,16 @@ struct ConeProblem {
 
 }  // namespace
 
-double Distance(const Cone& s, const Eigen::Vector3d& p) {
+double SignedDistance(const Cone& s, const Eigen::Vector3d& p) {
   const HalfPlane q = Decompose(s, p);
   const double sin_a = std::sin(s.half_angle), cos_a = std::cos(s.half_angle);
   // Projection onto the generator's line: in front of the apex the distance is the offset from
-  // the line, behind it the distance to the apex.
+  // the line, behind it the distance to the apex (outside the cone).
   if (q.rho * sin_a + q.h * cos_a < 0.0) return std::sqrt(q.rho * q.rho + q.h * q.h);
-  return std::abs(q.rho * cos_a - q.h * sin_a);
+  return q.rho * cos_a - q.h * sin_a;
 }
+
+double Distance(const Cone& s, const Eigen::Vector3d& p) { return std::abs(SignedDistance(s, p)); }
 
 // The normal of the generator in p's half-plane. Behind the apex (nearest point: the apex, where
 // the cone has no normal) and on the axis (any half-plane) this is still a unit vector, as the

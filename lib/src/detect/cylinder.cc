@@ -68,8 +68,12 @@ struct CylinderProblem {
 
 }  // namespace
 
+double SignedDistance(const Cylinder& s, const Eigen::Vector3d& p) {
+  return Radial(s, p).norm() - s.radius;
+}
+
 double Distance(const Cylinder& s, const Eigen::Vector3d& p) {
-  return std::abs(Radial(s, p).norm() - s.radius);
+  return std::abs(SignedDistance(s, p));
 }
 
 Eigen::Vector3d NormalAt(const Cylinder& s, const Eigen::Vector3d& p) {

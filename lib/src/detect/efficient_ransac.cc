@@ -34,6 +34,13 @@ constexpr int kDrawTries = 16;
 constexpr double kMinMeanWeight = 0.25;
 // A bound on minimal sets drawn, for data where the stopping rule would take very long.
 constexpr size_t kMaxDraws = 200'000;
+// The local-bias test (Detector::Unbiased): neighbours on each side of a point in Morton order,
+// and the allowance for the mean signed residual of m points, in units of their σ:
+// kBiasZ / √m (the spread of a true shape's mean) plus kBiasFloor (real surfaces bow, and
+// registration leaves passes offset by a fraction of σ, without the shape being wrong).
+constexpr int kBiasWindow = 24;
+constexpr double kBiasZ = 3.0;
+constexpr double kBiasFloor = 0.25;
 
 size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
 
@@ -159,6 +166,7 @@ class Detector {
   absl::Status Refine();
   absl::Status EvaluateAll(std::vector<size_t> which);
   std::vector<uint32_t> Support(const Shape& shape) const;
+  std::vector<uint32_t> Unbiased(const Shape& shape, std::span<const uint32_t> support) const;
   std::vector<uint32_t> ConnectedSupport(const Shape& shape) const;
   internal::CellGrid GridFor(const Shape& shape, std::span<const uint32_t> members) const;
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
@@ -304,9 +312,50 @@ std::vector<Eigen::Vector2d> Detector::DomainCoordinates(const Shape& shape,
   return uv;
 }
 
-// The support reduced to its largest connected component in the parameter domain (§4.5).
+// The points of `support` (ascending, so in Morton order) around which the shape runs through
+// the points rather than beside them. §2.2's test is per point, and at the paper's 2 % noise its
+// band is wide enough for a wrong shape — a cylinder wrapped round a box, a sphere round a
+// corner — to hold a good part of several faces and outscore each face's plane. Such a shape
+// lies off the points' local mean: the signed residuals of a neighbourhood are biased, where a
+// true shape's average out to zero within σ/√m.
+std::vector<uint32_t> Detector::Unbiased(const Shape& shape,
+                                         std::span<const uint32_t> support) const {
+  std::vector<double> residual(support.size());
+  (void)ParallelFor(context_, support.size(), 8192, [&](size_t begin, size_t end, size_t) {
+    for (size_t j = begin; j < end; ++j) {
+      residual[j] = SignedDistance(shape, ws_.position[support[j]]);
+    }
+  });
+  std::vector<uint8_t> keep(support.size(), 0);
+  (void)ParallelFor(context_, support.size(), 8192, [&](size_t begin, size_t end, size_t) {
+    for (size_t j = begin; j < end; ++j) {
+      const uint32_t i = support[j];
+      const double reach = 2.0 * ws_.radius[i];
+      double sum = 0.0, sigma = 0.0;
+      int m = 0;
+      const size_t lo = j >= kBiasWindow ? j - kBiasWindow : 0;
+      const size_t hi = std::min(support.size(), j + kBiasWindow + 1);
+      for (size_t q = lo; q < hi; ++q) {
+        if ((ws_.position[support[q]] - ws_.position[i]).squaredNorm() > reach * reach) continue;
+        sum += residual[q];
+        sigma += ws_.tolerance[support[q]] / options_.sigma_factor;
+        ++m;
+      }
+      sigma /= m;
+      keep[j] = std::abs(sum / m) <= (kBiasZ / std::sqrt(m) + kBiasFloor) * sigma;
+    }
+  });
+  std::vector<uint32_t> out;
+  for (size_t j = 0; j < support.size(); ++j) {
+    if (keep[j]) out.push_back(support[j]);
+  }
+  return out;
+}
+
+// The unbiased support reduced to its largest connected component in the parameter domain
+// (§4.5).
 std::vector<uint32_t> Detector::ConnectedSupport(const Shape& shape) const {
-  const std::vector<uint32_t> support = Support(shape);
+  const std::vector<uint32_t> support = Unbiased(shape, Support(shape));
   if (support.empty()) return support;
   std::vector<uint32_t> out;
   for (uint32_t j :
@@ -353,14 +402,16 @@ absl::StatusOr<bool> Detector::Extract(size_t best) {
   }
   if (support.size() < min_support_) return false;
   // A near-flat sphere or cylinder that is really a plane scores like the plane: the simpler
-  // shape takes the support when it explains it as well.
-  if (std::optional<Shape> simpler = internal::SimplerShape(
-          shape, support, ws_, options_.simpler_shape_support_ratio, enabled_)) {
-    std::vector<uint32_t> simpler_support = ConnectedSupport(*simpler);
+  // shape takes over when its own connected support is about as large. Its own, not its share of
+  // the detected shape's: at high noise the curved shape also takes in the blurred edge points
+  // of neighbouring faces, which the plane rightly leaves.
+  for (const Shape& simpler : internal::SimplerContenders(shape, support, ws_, enabled_)) {
+    std::vector<uint32_t> simpler_support = ConnectedSupport(simpler);
     if (simpler_support.size() >= options_.simpler_shape_support_ratio * support.size()) {
-      shape = *simpler;
+      shape = simpler;
       support = std::move(simpler_support);
       ++replaced_at_extraction_;
+      break;
     }
   }
   if (support.size() < min_support_) return false;

@@ -26,9 +26,9 @@ bool AllFinite(std::span<const Eigen::Vector3d> points) {
 
 }  // namespace
 
-double Distance(const Plane& s, const Eigen::Vector3d& p) {
-  return std::abs(s.normal.dot(p) + s.d);
-}
+double SignedDistance(const Plane& s, const Eigen::Vector3d& p) { return s.normal.dot(p) + s.d; }
+
+double Distance(const Plane& s, const Eigen::Vector3d& p) { return std::abs(SignedDistance(s, p)); }
 
 Eigen::Vector3d NormalAt(const Plane& s, const Eigen::Vector3d&) { return s.normal; }
 

@@ -23,6 +23,10 @@ int DegreesOfFreedom(ShapeType type) {
   return kDof[static_cast<int>(type)];
 }
 
+double SignedDistance(const Shape& s, const Eigen::Vector3d& p) {
+  return std::visit([&](const auto& shape) { return SignedDistance(shape, p); }, s);
+}
+
 double Distance(const Shape& s, const Eigen::Vector3d& p) {
   return std::visit([&](const auto& shape) { return Distance(shape, p); }, s);
 }

@@ -46,8 +46,12 @@ struct SphereProblem {
 
 }  // namespace
 
+double SignedDistance(const Sphere& s, const Eigen::Vector3d& p) {
+  return (p - s.center).norm() - s.radius;
+}
+
 double Distance(const Sphere& s, const Eigen::Vector3d& p) {
-  return std::abs((p - s.center).norm() - s.radius);
+  return std::abs(SignedDistance(s, p));
 }
 
 Eigen::Vector3d NormalAt(const Sphere& s, const Eigen::Vector3d& p) {

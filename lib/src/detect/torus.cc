@@ -64,7 +64,7 @@ Meridian Decompose(const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
 // The nearest point of the torus to the meridian point (ρ, h): its distance and the unit
 // direction (cos ψ, sin ψ), in (ρ, h), from the tube's centre (major, 0) to it.
 struct Foot {
-  double distance;
+  double distance;  // signed: positive outside the tube
   double cos_psi, sin_psi;
 };
 
@@ -73,13 +73,15 @@ Foot NearestOnProfile(double major, double minor, double rho, double h) {
   const double length = std::sqrt(dr * dr + h * h);  // not std::hypot: slower, and no overflow here
   // At the tube's centre every point of the circle is nearest; the outer equator is a fixed pick
   // that belongs to the torus for every major > 0.
-  if (!(length > 0.0)) return {minor, 1.0, 0.0};
+  if (!(length > 0.0)) return {-minor, 1.0, 0.0};
   const double c = dr / length, s = h / length;
-  if (major + minor * c >= 0.0) return {std::abs(length - minor), c, s};
+  if (major + minor * c >= 0.0) return {length - minor, c, s};
   // A spindle torus whose radial projection falls across the axis: the nearest point of the arc
   // is its end on the axis, at height ±√(minor² − major²) (minor > major here, since c ≥ −1).
   const double end = std::copysign(std::sqrt(minor * minor - major * major), h);
-  return {std::sqrt(rho * rho + (h - end) * (h - end)), -major / minor, end / minor};
+  // Inside the spindle's lemon the foot is still the arc's end; the sign says which side.
+  const double d = std::sqrt(rho * rho + (h - end) * (h - end));
+  return {length < minor ? -d : d, -major / minor, end / minor};
 }
 
 bool AllFinite(std::span<const Eigen::Vector3d> v) {
@@ -146,7 +148,8 @@ bool Reproduces(const Torus& t, const std::array<Eigen::Vector3d, 4>& p,
     const Meridian m = Decompose(t.center, t.axis, p[i]);
     const Foot f = NearestOnProfile(t.major_radius, t.minor_radius, m.rho, m.h);
     const double cosine = std::abs(n[i].dot(f.cos_psi * m.radial + f.sin_psi * t.axis));
-    if (!(f.distance <= kMaxPointDeviation * t.minor_radius) || !(cosine >= kMinNormalCosine)) {
+    if (!(std::abs(f.distance) <= kMaxPointDeviation * t.minor_radius) ||
+        !(cosine >= kMinNormalCosine)) {
       return false;
     }
   }
@@ -263,10 +266,12 @@ struct TorusProblem {
 
 }  // namespace
 
-double Distance(const Torus& s, const Eigen::Vector3d& p) {
+double SignedDistance(const Torus& s, const Eigen::Vector3d& p) {
   const Meridian m = Decompose(s.center, s.axis, p);
   return NearestOnProfile(s.major_radius, s.minor_radius, m.rho, m.h).distance;
 }
+
+double Distance(const Torus& s, const Eigen::Vector3d& p) { return std::abs(SignedDistance(s, p)); }
 
 Eigen::Vector3d NormalAt(const Torus& s, const Eigen::Vector3d& p) {
   const Meridian m = Decompose(s.center, s.axis, p);

@@ -89,6 +89,17 @@ double Distance(const Cone& s, const Eigen::Vector3d& p);
 double Distance(const Torus& s, const Eigen::Vector3d& p);
 double Distance(const Shape& s, const Eigen::Vector3d& p);
 
+// The signed distance: positive on the side NormalAt points to (away from the centre, axis or
+// torus circle; the normal's side for a plane), so that Distance = |SignedDistance|. A shape that
+// fits its points leaves signed residuals of mean zero everywhere; a wrong one that still lies
+// within the noise band (a wide cylinder across a flat face) leaves them biased.
+double SignedDistance(const Plane& s, const Eigen::Vector3d& p);
+double SignedDistance(const Sphere& s, const Eigen::Vector3d& p);
+double SignedDistance(const Cylinder& s, const Eigen::Vector3d& p);
+double SignedDistance(const Cone& s, const Eigen::Vector3d& p);
+double SignedDistance(const Torus& s, const Eigen::Vector3d& p);
+double SignedDistance(const Shape& s, const Eigen::Vector3d& p);
+
 // The unit surface normal at the point of the surface closest to p: the plane's normal; pointing
 // away from the centre / axis / torus circle for the others (arbitrary but finite where p lies on
 // the axis or at the centre).
