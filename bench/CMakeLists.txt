@@ -8,3 +8,24 @@ add_executable(detect_bench detect_bench.cc)
 target_compile_definitions(detect_bench PRIVATE PRIMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(detect_bench PRIVATE primesh::detect primesh::io primesh::testing
                       benchmark::benchmark)
+
+# The simulated-scene benchmarks (plain programs printing Markdown tables).
+add_library(primesh_bench_scene_runs STATIC scene_runs.cc)
+target_link_libraries(primesh_bench_scene_runs PUBLIC primesh::detect primesh::estimate
+                      primesh::testing absl::str_format)
+add_executable(scenes_bench scenes_bench.cc)
+target_link_libraries(scenes_bench PRIVATE primesh_bench_scene_runs)
+
+# Optional: CGAL's Efficient RANSAC on the same scenes, for comparison only (Debian libcgal-dev,
+# header-only; see scripts/setup's optional bench list). primesh never links CGAL.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  include(CGAL_TBB_support OPTIONAL)
+  add_executable(cgal_ransac_bench cgal_ransac_bench.cc)
+  target_link_libraries(cgal_ransac_bench PRIVATE primesh_bench_scene_runs CGAL::CGAL)
+  if(TARGET CGAL::TBB_support)
+    target_link_libraries(cgal_ransac_bench PRIVATE CGAL::TBB_support)
+  endif()
+else()
+  message(STATUS "CGAL not found: cgal_ransac_bench is not built (apt-get install libcgal-dev)")
+endif()
