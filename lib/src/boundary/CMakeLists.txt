@@ -1,0 +1,2 @@
+primesh_library(NAME boundary SRCS boundary.cc candidates.cc loops.cc DEPS
+                    primesh::detect primesh::estimate primesh::cloud primesh::core absl::strings)

@@ -1,0 +1,2 @@
+# Tests of lib/boundary.
+primesh_test(NAME boundary_test SRCS boundary_test.cc DEPS primesh::boundary primesh::testing)

@@ -1,0 +1,222 @@
+// §2.3 against generated ground truth: the detection is the true one (true shapes, true labels),
+// so that these tests judge the boundary step alone.
+#include "primesh/boundary/boundary.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gtest/gtest.h"
+#include "tests/testing/generators.h"
+
+namespace primesh::boundary {
+namespace {
+
+using testing::LabeledCloud;
+
+struct Truth {
+  LabeledCloud cloud;
+  detect::Detection detection;
+  estimate::PointEstimates estimates;
+};
+
+// Adds `noise` (a fraction of the bounding-box diagonal) and estimates; the detection holds the
+// given shapes with the generator's labels.
+Truth Prepare(LabeledCloud cloud, std::vector<detect::Shape> shapes, double noise, uint64_t seed) {
+  Truth t;
+  const double diagonal = cloud.cloud.BoundingBox().diagonal().norm();
+  testing::AddNormalNoise(cloud, noise * diagonal, seed);
+  t.cloud = std::move(cloud);
+  RunContext context({.threads = 2});
+  t.estimates = *estimate::Estimate(t.cloud.cloud, estimate::EstimateOptions{}, context);
+  for (const detect::Shape& s : shapes) t.detection.primitives.push_back({s, 0, 0.0});
+  t.detection.labels.assign(t.cloud.label.begin(), t.cloud.label.end());
+  for (size_t k = 0; k < t.cloud.size(); ++k) {
+    if (t.estimates.outlier[k]) t.detection.labels[k] = -1;
+  }
+  return t;
+}
+
+BoundaryCurves Find(const Truth& t, int threads = 2) {
+  RunContext context({.threads = threads});
+  absl::StatusOr<BoundaryCurves> curves =
+      FindBoundaries(t.cloud.cloud, t.estimates, t.detection, BoundaryOptions{}, context);
+  EXPECT_TRUE(curves.ok()) << curves.status();
+  return curves.ok() ? *curves : BoundaryCurves{};
+}
+
+struct LoopCount {
+  int outer = 0, holes = 0;
+};
+
+std::vector<LoopCount> CountPerShape(const BoundaryCurves& c, size_t shapes) {
+  std::vector<LoopCount> count(shapes);
+  for (const BoundaryLoop& loop : c.loops) {
+    (loop.outer ? count[loop.primitive].outer : count[loop.primitive].holes)++;
+  }
+  return count;
+}
+
+// Distance from p to the boundary of the axis-aligned rectangle [x0, x1] × [y0, y1] in 2D.
+double RectangleEdgeDistance(double x, double y, double x0, double x1, double y0, double y1) {
+  const double dx = std::max({x0 - x, 0.0, x - x1}), dy = std::max({y0 - y, 0.0, y - y1});
+  if (dx > 0 || dy > 0) return std::hypot(dx, dy);
+  return std::min({x - x0, x1 - x, y - y0, y1 - y});
+}
+
+LabeledCloud UnitBox(uint64_t seed, std::vector<detect::Shape>* shapes) {
+  LabeledCloud c;
+  const Eigen::Vector3d x(1, 0, 0), y(0, 1, 0), z(0, 0, 1), o(0, 0, 0);
+  const std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, Eigen::Vector3d>> faces = {
+      {o, y, x}, {o + z, x, y}, {o, x, z}, {o + y, z, x}, {o, z, y}, {o + x, y, z}};
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto& [origin, u, v] = faces[f];
+    c.Append(testing::SampleRectangle(origin, u, v, 4000, seed * 10 + f), static_cast<int>(f));
+    const Eigen::Vector3d n = u.cross(v).normalized();
+    shapes->push_back(detect::Plane{n, -n.dot(origin)});
+  }
+  return c;
+}
+
+// Every box edge point lies on two faces: its distance to the nearest box edge line.
+double BoxEdgeDistance(const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    for (double ea : {0.0, 1.0}) {
+      for (double eb : {0.0, 1.0}) {
+        const double along = std::clamp(p[axis], 0.0, 1.0);
+        best = std::min(best, std::sqrt(std::pow(p[a] - ea, 2) + std::pow(p[b] - eb, 2) +
+                                        std::pow(p[axis] - along, 2)));
+      }
+    }
+  }
+  return best;
+}
+
+class BoxTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(BoxTest, EachFaceHasOneOuterLoopAlongItsEdges) {
+  std::vector<detect::Shape> shapes;
+  LabeledCloud box = UnitBox(3, &shapes);
+  const Truth t = Prepare(std::move(box), shapes, GetParam(), 4);
+  const BoundaryCurves curves = Find(t);
+  const std::vector<LoopCount> count = CountPerShape(curves, shapes.size());
+  for (size_t f = 0; f < shapes.size(); ++f) {
+    EXPECT_EQ(count[f].outer, 1) << "face " << f;
+    EXPECT_EQ(count[f].holes, 0) << "face " << f;
+  }
+  // The raw loops run inside the faces' blurred edges: within a few sampling radii.
+  for (const BoundaryLoop& loop : curves.loops) {
+    for (size_t k = 0; k < loop.points.size(); ++k) {
+      EXPECT_LT(BoxEdgeDistance(loop.points[k]), 4.0 * loop.radius[k]);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Noise, BoxTest, ::testing::Values(0.005, 0.02));
+
+TEST(BoundaryTest, PlaneWithTwoHolesHasOneOuterLoopAndTwoHoles) {
+  LabeledCloud plate = testing::SampleRectangle({0, 0, 0}, {3, 0, 0}, {0, 2, 0}, 30000, 7);
+  LabeledCloud kept;
+  auto in_hole = [](const Eigen::Vector3f& p) {
+    return (p.x() > 0.5 && p.x() < 1.2 && p.y() > 0.6 && p.y() < 1.4) ||
+           (p.x() > 1.8 && p.x() < 2.5 && p.y() > 0.5 && p.y() < 1.0);
+  };
+  for (size_t k = 0; k < plate.size(); ++k) {
+    if (in_hole(plate.cloud.positions[k])) continue;
+    kept.cloud.positions.push_back(plate.cloud.positions[k]);
+    kept.true_normals.push_back(plate.true_normals[k]);
+    kept.true_sigma.push_back(plate.true_sigma[k]);
+    kept.label.push_back(0);
+    kept.is_outlier.push_back(0);
+  }
+  const Truth t = Prepare(kept, {detect::Plane{{0, 0, 1}, 0}}, 0.002, 8);
+  const BoundaryCurves curves = Find(t);
+  const std::vector<LoopCount> count = CountPerShape(curves, 1);
+  EXPECT_EQ(count[0].outer, 1);
+  EXPECT_EQ(count[0].holes, 2);
+  for (const BoundaryLoop& loop : curves.loops) {
+    for (size_t k = 0; k < loop.points.size(); ++k) {
+      const Eigen::Vector3d& p = loop.points[k];
+      const double d = std::min({RectangleEdgeDistance(p.x(), p.y(), 0, 3, 0, 2),
+                                 RectangleEdgeDistance(p.x(), p.y(), 0.5, 1.2, 0.6, 1.4),
+                                 RectangleEdgeDistance(p.x(), p.y(), 1.8, 2.5, 0.5, 1.0)});
+      EXPECT_LT(d, 3.0 * loop.radius[k]);
+    }
+  }
+}
+
+// A plane with the cylinder's footprint cut out (a scanner does not see under it) and the
+// cylinder's wall.
+LabeledCloud CylinderOnPlane(uint64_t seed) {
+  LabeledCloud c;
+  const LabeledCloud plane =
+      testing::SampleRectangle({-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, 12000, seed);
+  for (size_t k = 0; k < plane.size(); ++k) {
+    if (plane.cloud.positions[k].head<2>().norm() < 0.3f) continue;
+    c.cloud.positions.push_back(plane.cloud.positions[k]);
+    c.true_normals.push_back(plane.true_normals[k]);
+    c.true_sigma.push_back(0);
+    c.label.push_back(0);
+    c.is_outlier.push_back(0);
+  }
+  c.Append(testing::SampleCylinder({0, 0, 0}, {0, 0, 1}, 0.3, 1.2, 10000, seed + 1), 1);
+  return c;
+}
+
+TEST(BoundaryTest, CylinderStandingOnAPlaneHasTwoBandLoops) {
+  const Truth t = Prepare(
+      CylinderOnPlane(11),
+      {detect::Plane{{0, 0, 1}, 0}, detect::Cylinder{{0, 0, 0}, {0, 0, 1}, 0.3}}, 0.003, 12);
+  const BoundaryCurves curves = Find(t);
+  const std::vector<LoopCount> count = CountPerShape(curves, 2);
+  EXPECT_EQ(count[1].outer, 2) << "the cylinder's bottom and top rims";
+  EXPECT_EQ(count[1].holes, 0);
+  EXPECT_EQ(count[0].outer, 1) << "the plate's rim";
+  EXPECT_EQ(count[0].holes, 1) << "round the cylinder's foot";
+  for (const BoundaryLoop& loop : curves.loops) {
+    if (loop.primitive != 1) continue;
+    double z = 0;
+    for (const Eigen::Vector3d& p : loop.points) z += p.z();
+    z /= static_cast<double>(loop.points.size());
+    EXPECT_TRUE(std::abs(z) < 0.1 || std::abs(z - 1.2) < 0.1) << "rim at mean height " << z;
+  }
+}
+
+TEST(BoundaryTest, SameLoopsForAnyThreadCount) {
+  std::vector<detect::Shape> shapes;
+  LabeledCloud box = UnitBox(5, &shapes);
+  const Truth t = Prepare(std::move(box), shapes, 0.005, 6);
+  const BoundaryCurves one = Find(t, 1), two = Find(t, 2);
+  ASSERT_EQ(one.loops.size(), two.loops.size());
+  for (size_t l = 0; l < one.loops.size(); ++l) {
+    EXPECT_EQ(one.loops[l].primitive, two.loops[l].primitive);
+    EXPECT_EQ(one.loops[l].points, two.loops[l].points);
+  }
+}
+
+TEST(BoundaryTest, NoShapesGiveNoLoops) {
+  std::vector<detect::Shape> shapes;
+  LabeledCloud box = UnitBox(5, &shapes);
+  Truth t = Prepare(std::move(box), shapes, 0.005, 6);
+  t.detection.primitives.clear();
+  t.detection.labels.assign(t.cloud.size(), -1);
+  const BoundaryCurves curves = Find(t);
+  EXPECT_TRUE(curves.loops.empty());
+}
+
+TEST(BoundaryTest, RejectsBadOptionsAndMismatchedInputs) {
+  BoundaryOptions bad;
+  bad.sectors = 2;
+  EXPECT_EQ(bad.Validate().code(), absl::StatusCode::kInvalidArgument);
+  std::vector<detect::Shape> shapes;
+  LabeledCloud box = UnitBox(5, &shapes);
+  Truth t = Prepare(std::move(box), shapes, 0.005, 6);
+  t.detection.labels.pop_back();
+  RunContext context;
+  EXPECT_EQ(FindBoundaries(t.cloud.cloud, t.estimates, t.detection, {}, context).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace primesh::boundary
