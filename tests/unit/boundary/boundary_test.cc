@@ -7,42 +7,13 @@
 
 #include "gtest/gtest.h"
 #include "tests/testing/generators.h"
+#include "tests/unit/boundary/true_scenes.h"
 
 namespace primesh::boundary {
 namespace {
 
 using testing::LabeledCloud;
-
-struct Truth {
-  LabeledCloud cloud;
-  detect::Detection detection;
-  estimate::PointEstimates estimates;
-};
-
-// Adds `noise` (a fraction of the bounding-box diagonal) and estimates; the detection holds the
-// given shapes with the generator's labels.
-Truth Prepare(LabeledCloud cloud, std::vector<detect::Shape> shapes, double noise, uint64_t seed) {
-  Truth t;
-  const double diagonal = cloud.cloud.BoundingBox().diagonal().norm();
-  testing::AddNormalNoise(cloud, noise * diagonal, seed);
-  t.cloud = std::move(cloud);
-  RunContext context({.threads = 2});
-  t.estimates = *estimate::Estimate(t.cloud.cloud, estimate::EstimateOptions{}, context);
-  for (const detect::Shape& s : shapes) t.detection.primitives.push_back({s, 0, 0.0});
-  t.detection.labels.assign(t.cloud.label.begin(), t.cloud.label.end());
-  for (size_t k = 0; k < t.cloud.size(); ++k) {
-    if (t.estimates.outlier[k]) t.detection.labels[k] = -1;
-  }
-  return t;
-}
-
-BoundaryCurves Find(const Truth& t, int threads = 2) {
-  RunContext context({.threads = threads});
-  absl::StatusOr<BoundaryCurves> curves =
-      FindBoundaries(t.cloud.cloud, t.estimates, t.detection, BoundaryOptions{}, context);
-  EXPECT_TRUE(curves.ok()) << curves.status();
-  return curves.ok() ? *curves : BoundaryCurves{};
-}
+using namespace boundary_test;
 
 struct LoopCount {
   int outer = 0, holes = 0;
@@ -61,36 +32,6 @@ double RectangleEdgeDistance(double x, double y, double x0, double x1, double y0
   const double dx = std::max({x0 - x, 0.0, x - x1}), dy = std::max({y0 - y, 0.0, y - y1});
   if (dx > 0 || dy > 0) return std::hypot(dx, dy);
   return std::min({x - x0, x1 - x, y - y0, y1 - y});
-}
-
-LabeledCloud UnitBox(uint64_t seed, std::vector<detect::Shape>* shapes) {
-  LabeledCloud c;
-  const Eigen::Vector3d x(1, 0, 0), y(0, 1, 0), z(0, 0, 1), o(0, 0, 0);
-  const std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, Eigen::Vector3d>> faces = {
-      {o, y, x}, {o + z, x, y}, {o, x, z}, {o + y, z, x}, {o, z, y}, {o + x, y, z}};
-  for (size_t f = 0; f < faces.size(); ++f) {
-    const auto& [origin, u, v] = faces[f];
-    c.Append(testing::SampleRectangle(origin, u, v, 4000, seed * 10 + f), static_cast<int>(f));
-    const Eigen::Vector3d n = u.cross(v).normalized();
-    shapes->push_back(detect::Plane{n, -n.dot(origin)});
-  }
-  return c;
-}
-
-// Every box edge point lies on two faces: its distance to the nearest box edge line.
-double BoxEdgeDistance(const Eigen::Vector3d& p) {
-  double best = std::numeric_limits<double>::infinity();
-  for (int axis = 0; axis < 3; ++axis) {
-    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-    for (double ea : {0.0, 1.0}) {
-      for (double eb : {0.0, 1.0}) {
-        const double along = std::clamp(p[axis], 0.0, 1.0);
-        best = std::min(best, std::sqrt(std::pow(p[a] - ea, 2) + std::pow(p[b] - eb, 2) +
-                                        std::pow(p[axis] - along, 2)));
-      }
-    }
-  }
-  return best;
 }
 
 class BoxTest : public ::testing::TestWithParam<double> {};
@@ -144,24 +85,6 @@ TEST(BoundaryTest, PlaneWithTwoHolesHasOneOuterLoopAndTwoHoles) {
       EXPECT_LT(d, 3.0 * loop.radius[k]);
     }
   }
-}
-
-// A plane with the cylinder's footprint cut out (a scanner does not see under it) and the
-// cylinder's wall.
-LabeledCloud CylinderOnPlane(uint64_t seed) {
-  LabeledCloud c;
-  const LabeledCloud plane =
-      testing::SampleRectangle({-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, 12000, seed);
-  for (size_t k = 0; k < plane.size(); ++k) {
-    if (plane.cloud.positions[k].head<2>().norm() < 0.3f) continue;
-    c.cloud.positions.push_back(plane.cloud.positions[k]);
-    c.true_normals.push_back(plane.true_normals[k]);
-    c.true_sigma.push_back(0);
-    c.label.push_back(0);
-    c.is_outlier.push_back(0);
-  }
-  c.Append(testing::SampleCylinder({0, 0, 0}, {0, 0, 1}, 0.3, 1.2, 10000, seed + 1), 1);
-  return c;
 }
 
 TEST(BoundaryTest, CylinderStandingOnAPlaneHasTwoBandLoops) {

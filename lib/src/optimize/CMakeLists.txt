@@ -1,0 +1,2 @@
+primesh_library(NAME optimize SRCS optimize.cc problem.cc DEPS primesh::boundary primesh::detect
+                    primesh::estimate primesh::cloud primesh::core absl::strings)

@@ -1,0 +1,81 @@
+// Internal to optimize: the curves as one flat vector of variables, the energy of §2.4 over them
+// with its gradient, and the labels (regular, intersection, corner) its terms depend on.
+#ifndef PRIMESH_OPTIMIZE_PROBLEM_H_
+#define PRIMESH_OPTIMIZE_PROBLEM_H_
+
+#include <memory>
+#include <vector>
+
+#include "Eigen/Core"
+#include "primesh/cloud/kd_tree.h"
+#include "primesh/optimize/optimize.h"
+
+namespace primesh::optimize::internal {
+
+// One shape's data, projected onto it: the likelihood term's d_j with their σ_j.
+struct ShapeData {
+  std::vector<Eigen::Vector3f> position;
+  std::vector<double> sigma;
+  std::unique_ptr<cloud::KdTree> tree;  // over position
+};
+
+class Problem {
+ public:
+  Problem(const cloud::PointCloud& cloud, const estimate::PointEstimates& estimates,
+          const detect::Detection& detection, const boundary::BoundaryCurves& loops,
+          const OptimizeOptions& options);
+
+  size_t size() const { return x_.size(); }
+  std::vector<Eigen::Vector3d>& x() { return x_; }
+
+  // Labels every point from the current positions: the shapes it is an intersection point of,
+  // corners where the adjacent shape changes along a loop; corners are projected onto all their
+  // shapes and held there.
+  void Relabel();
+
+  // E(x), and its gradient into `gradient` when not null (zero for held corners).
+  double Energy(const std::vector<Eigen::Vector3d>& x,
+                std::vector<Eigen::Vector3d>* gradient) const;
+
+  // Moves each intersection point and its mutual nearest on the neighbouring shape's curves to
+  // one shared position on both shapes, and copies the others into the neighbour's curve beside
+  // their nearest there; corners of the same shapes go to one position. Returns how many points
+  // were shared.
+  size_t ShareIntersections();
+
+  std::vector<Curve> TakeCurves();
+
+ private:
+  size_t Offset(size_t curve) const { return offset_[curve]; }
+  size_t Next(size_t i) const;
+  size_t Previous(size_t i) const;
+
+  const detect::Detection& detection_;
+  const OptimizeOptions& options_;
+  std::vector<Curve> curves_;
+  std::vector<size_t> offset_;      // first variable of each curve
+  std::vector<size_t> curve_of_;    // per variable
+  std::vector<double> radius_;      // per variable: ε_k
+  std::vector<Eigen::Vector3d> x_;  // the variables
+  std::vector<PointKind> kind_;
+  std::vector<std::vector<int>> adjacent_;
+  std::vector<ShapeData> data_;
+  // Intersection points without a mutual partner, copied into the neighbour's curve right after
+  // variable `after` (ordered by `key` along the curve), so that both curves hold them.
+  struct Insertion {
+    size_t after;
+    double key;
+    Eigen::Vector3d position;
+    int adjacent;
+  };
+  std::vector<Insertion> insertions_;
+};
+
+// Projects p onto every shape of `shapes` at once (Gauss–Newton on their signed distances, damped
+// towards p where they leave it free): a corner onto its three shapes, an edge point onto two.
+Eigen::Vector3d ProjectOntoAll(const std::vector<const detect::Shape*>& shapes,
+                               const Eigen::Vector3d& p);
+
+}  // namespace primesh::optimize::internal
+
+#endif  // PRIMESH_OPTIMIZE_PROBLEM_H_
