@@ -42,11 +42,11 @@ int RunReconstruct(const JobArgs& args) {
   }
   if (!args.quiet) {
     std::fprintf(stderr,
-                 "primesh reconstruct: %zu points, %zu outliers, %zu primitives, %.2f s on %d "
-                 "threads -> %s\n",
+                 "primesh reconstruct: %zu points, %zu outliers, %zu primitives, %zu curves, "
+                 "%.2f s on %d threads -> %s\n",
                  scan->cloud.size(), result->estimates.outlier_count(),
-                 result->detection.primitives.size(), result->total_seconds, context.threads(),
-                 args.output.c_str());
+                 result->detection.primitives.size(), result->curves.curves.size(),
+                 result->total_seconds, context.threads(), args.output.c_str());
   }
   return kExitDone;
 }
@@ -57,7 +57,8 @@ void RegisterReconstruct(CLI::App& app, RunFunction& run) {
   auto args = std::make_shared<JobArgs>();
   CLI::App* sub = app.add_subcommand(
       "reconstruct", "The whole method: shapes, boundary curves and the mesh (§2.1–2.5)");
-  AddJobOptions(*sub, *args, "Output directory (labels.ply, primitives.json, report.json, …)");
+  AddJobOptions(*sub, *args,
+                "Output directory (labels.ply, primitives.json, curves.json, report.json)");
   sub->callback([&run, args] { run = [args] { return RunReconstruct(*args); }; });
 }
 

@@ -155,12 +155,26 @@ void Problem::Relabel() {
       }
     }
   }
+  // Corners go onto all their shapes — unless the shapes meet far from here (nearly parallel
+  // ones), in which case the point stays an intersection point of the nearest neighbour.
   for (size_t v = 0; v < x_.size(); ++v) {
     if (kind_[v] != PointKind::kCorner) continue;
     std::vector<const detect::Shape*> shapes = {
         &detection_.primitives[curves_[curve_of_[v]].primitive].shape};
     for (int j : adjacent_[v]) shapes.push_back(&detection_.primitives[j].shape);
-    x_[v] = ProjectOntoAll(shapes, x_[v]);
+    const Eigen::Vector3d q = ProjectOntoAll(shapes, x_[v]);
+    if ((q - x_[v]).norm() <= options_.intersection_radius_factor * radius_[v]) {
+      x_[v] = q;
+      continue;
+    }
+    int closest = adjacent_[v][0];
+    double best = std::numeric_limits<double>::infinity();
+    for (int j : adjacent_[v]) {
+      const double d = std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[v]));
+      if (d < best) best = d, closest = j;
+    }
+    adjacent_[v] = {closest};
+    kind_[v] = PointKind::kIntersection;
   }
 }
 
@@ -238,14 +252,18 @@ size_t Problem::ShareIntersections() {
   for (size_t v = 0; v < x_.size(); ++v) {
     if (kind_[v] != PointKind::kIntersection || done[v]) continue;
     const size_t u = partner(v, adjacent_[v][0]);
+    const double reach = options_.intersection_radius_factor * radius_[v];
     if (u != SIZE_MAX && !done[u] && partner(u, primitive(v)) == v) {
       const Eigen::Vector3d q = ProjectOntoAll(shapes_of(v), 0.5 * (x_[v] + x_[u]));
-      x_[v] = x_[u] = q;
-      done[v] = done[u] = 1;
-      shared += 2;
-    } else {
-      x_[v] = ProjectOntoAll(shapes_of(v), x_[v]);
+      if ((q - x_[v]).norm() <= reach) {
+        x_[v] = x_[u] = q;
+        done[v] = done[u] = 1;
+        shared += 2;
+        continue;
+      }
     }
+    const Eigen::Vector3d q = ProjectOntoAll(shapes_of(v), x_[v]);
+    if ((q - x_[v]).norm() <= reach) x_[v] = q;
   }
   // The unpaired: a copy goes into the neighbour's curve next to its closest point there, on
   // the side it lies.
@@ -290,6 +308,7 @@ size_t Problem::ShareIntersections() {
     for (size_t u : group) mean += x_[u];
     const Eigen::Vector3d q =
         ProjectOntoAll(shapes_of(v), mean / static_cast<double>(group.size()));
+    if ((q - x_[v]).norm() > 2.0 * options_.intersection_radius_factor * radius_[v]) continue;
     for (size_t u : group) {
       x_[u] = q;
       merged[u] = 1;

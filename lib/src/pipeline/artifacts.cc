@@ -4,6 +4,7 @@
 #include <span>
 
 #include "nlohmann/json.hpp"
+#include "primesh/export/curves_json.h"
 #include "primesh/export/estimates_ply.h"
 #include "primesh/export/primitives_json.h"
 #include "primesh/io/write_file.h"
@@ -61,6 +62,26 @@ Json DetectOptionsJson(const detect::DetectOptions& o) {
           {"candidates_per_round", o.candidates_per_round}};
 }
 
+Json BoundaryOptionsJson(const boundary::BoundaryOptions& o) {
+  return {{"neighbor_radius_factor", o.neighbor_radius_factor},
+          {"sectors", o.sectors},
+          {"min_empty_adjacent_sectors", o.min_empty_adjacent_sectors},
+          {"prune_radius_factor", o.prune_radius_factor},
+          {"smoothing_neighbors", o.smoothing_neighbors},
+          {"graph_neighbors", o.graph_neighbors},
+          {"link_radius_factor", o.link_radius_factor},
+          {"loop_seeds", o.loop_seeds},
+          {"min_loop_points", o.min_loop_points}};
+}
+
+Json OptimizeOptionsJson(const optimize::OptimizeOptions& o) {
+  return {{"iterations", o.iterations},
+          {"laplacian_sigma_factor", o.laplacian_sigma_factor},
+          {"primitive_sigma_factor", o.primitive_sigma_factor},
+          {"intersection_radius_factor", o.intersection_radius_factor},
+          {"relabel_every", o.relabel_every}};
+}
+
 std::string InDir(const std::string& dir, std::string_view file) {
   return (std::filesystem::path(dir) / file).string();
 }
@@ -79,7 +100,7 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"dropped", input.dropped},
         {"outliers", r.estimates.outlier_count()}}},
       {"shapes", r.detection.primitives.size()},
-      {"curves", 0},
+      {"curves", r.curves.curves.size()},
       {"timings_s", timings},
       {"threads", threads},
       {"seed", options.seed},
@@ -89,9 +110,17 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"replaced_by_simpler", r.detection.replaced_by_simpler},
         {"redundant_removed", r.detection.redundant_removed},
         {"reassigned_points", r.detection.reassigned_points}}},
+      {"boundary", {{"candidates", r.loops.candidates}, {"pruned", r.loops.pruned}}},
+      {"optimization",
+       {{"iterations", r.curves.energy.empty() ? 0 : r.curves.energy.size() - 1},
+        {"energy_initial", r.curves.energy.empty() ? 0.0 : r.curves.energy.front()},
+        {"energy_final", r.curves.energy.empty() ? 0.0 : r.curves.energy.back()},
+        {"shared_points", r.curves.shared_points}}},
       {"options",
        {{"estimate", EstimateOptionsJson(options.estimate)},
-        {"detect", DetectOptionsJson(options.detect)}}}};
+        {"detect", DetectOptionsJson(options.detect)},
+        {"boundary", BoundaryOptionsJson(options.boundary)},
+        {"optimize", OptimizeOptionsJson(options.optimize)}}}};
   return report.dump(2) + "\n";
 }
 
@@ -106,6 +135,10 @@ absl::Status WriteArtifacts(const std::string& dir, const ReportInput& input,
   }
   if (absl::Status s =
           exporter::WritePrimitivesJson(InDir(dir, kPrimitivesFile), r.detection.primitives);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = exporter::WriteCurvesJson(InDir(dir, kCurvesFile), r.curves.curves);
       !s.ok()) {
     return s;
   }

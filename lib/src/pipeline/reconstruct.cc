@@ -19,7 +19,8 @@ struct StageWeight {
 // Shares of the run time on the bundled room scan (112k points: estimate 0.7 s, detect 2–20 s
 // depending on how much clutter it has to rule out) and on the generated 600k room (2.7 s and
 // 1.9 s): detection takes about as long as estimation or longer.
-constexpr std::array<StageWeight, 2> kStageWeights = {{{"estimate", 0.4}, {"detect", 0.6}}};
+constexpr std::array<StageWeight, 4> kStageWeights = {
+    {{"estimate", 0.35}, {"detect", 0.55}, {"boundary", 0.05}, {"optimize", 0.05}}};
 
 absl::Status InStage(std::string_view stage, const absl::Status& status) {
   if (status.ok() || absl::IsCancelled(status) || absl::IsDeadlineExceeded(status)) return status;
@@ -45,6 +46,8 @@ class StageClock {
 absl::Status ReconstructOptions::Validate() const {
   if (absl::Status s = estimate.Validate(); !s.ok()) return InStage("estimate", s);
   if (absl::Status s = detect.Validate(); !s.ok()) return InStage("detect", s);
+  if (absl::Status s = boundary.Validate(); !s.ok()) return InStage("boundary", s);
+  if (absl::Status s = optimize.Validate(); !s.ok()) return InStage("optimize", s);
   return absl::OkStatus();
 }
 
@@ -69,6 +72,20 @@ absl::StatusOr<Reconstruction> Reconstruct(const cloud::PointCloud& cloud,
   if (!detection.ok()) return InStage("detect", detection.status());
   result.detection = *std::move(detection);
   clock.Finish("detect");
+
+  boundary::BoundaryOptions boundary_options = options.boundary;
+  boundary_options.seed = options.seed;
+  absl::StatusOr<boundary::BoundaryCurves> loops = boundary::FindBoundaries(
+      cloud, result.estimates, result.detection, boundary_options, context);
+  if (!loops.ok()) return InStage("boundary", loops.status());
+  result.loops = *std::move(loops);
+  clock.Finish("boundary");
+
+  absl::StatusOr<optimize::OptimizedCurves> curves = optimize::OptimizeBoundaries(
+      cloud, result.estimates, result.detection, result.loops, options.optimize, context);
+  if (!curves.ok()) return InStage("optimize", curves.status());
+  result.curves = *std::move(curves);
+  clock.Finish("optimize");
 
   result.total_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

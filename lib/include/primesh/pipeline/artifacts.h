@@ -1,5 +1,6 @@
 // The files of a reconstruction, as `primesh reconstruct` writes them and the service serves
-// them: labels.ply and primitives.json (the layout of `primesh detect`) and report.json.
+// them: labels.ply and primitives.json (the layout of `primesh detect`), curves.json and
+// report.json.
 //
 //   PRIMESH_RETURN_IF_ERROR(WriteArtifacts("out", ReportInput{"scan.pcd", scan}, options,
 //                                          context.threads(), cloud, reconstruction));
@@ -18,6 +19,7 @@ namespace primesh::pipeline {
 
 inline constexpr std::string_view kLabelsFile = "labels.ply";
 inline constexpr std::string_view kPrimitivesFile = "primitives.json";
+inline constexpr std::string_view kCurvesFile = "curves.json";
 inline constexpr std::string_view kReportFile = "report.json";
 
 // What report.json says about the input.

@@ -1,5 +1,5 @@
-// The whole method, one call: estimation (§2.1), then detection (§2.2), then — as those modules
-// land — boundary curves (§2.3), their optimisation (§2.4) and the mesh (§2.5). The CLI and the
+// The whole method, one call: estimation (§2.1), detection (§2.2), boundary curves (§2.3) and
+// their optimisation (§2.4); the mesh (§2.5) follows when its module lands. The CLI and the
 // server call only this module.
 //
 //   primesh::pipeline::ReconstructOptions options;
@@ -19,10 +19,12 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "primesh/boundary/boundary.h"
 #include "primesh/cloud/point_cloud.h"
 #include "primesh/core/run_context.h"
 #include "primesh/detect/efficient_ransac.h"
 #include "primesh/estimate/estimate.h"
+#include "primesh/optimize/optimize.h"
 
 namespace primesh::pipeline {
 
@@ -32,6 +34,8 @@ struct ReconstructOptions {
   uint64_t seed = 1;
   estimate::EstimateOptions estimate;
   detect::DetectOptions detect;
+  boundary::BoundaryOptions boundary;
+  optimize::OptimizeOptions optimize;
 
   // The first invalid stage option, its message prefixed with the stage ("detect: …").
   absl::Status Validate() const;
@@ -45,6 +49,8 @@ struct StageTiming {
 struct Reconstruction {
   estimate::PointEstimates estimates;
   detect::Detection detection;
+  boundary::BoundaryCurves loops;    // §2.3's raw loops
+  optimize::OptimizedCurves curves;  // §2.4's curves, one per loop
   std::vector<StageTiming> timings;  // in run order
   double total_seconds = 0.0;
 };

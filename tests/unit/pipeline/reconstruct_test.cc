@@ -1,0 +1,85 @@
+// The pipeline end to end on a generated box: every stage runs, in order, with its timing; the
+// artifacts are written; bad options name their stage.
+#include "primesh/pipeline/reconstruct.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+#include "primesh/pipeline/artifacts.h"
+#include "tests/testing/generators.h"
+
+namespace primesh::pipeline {
+namespace {
+
+testing::LabeledCloud Box() {
+  testing::LabeledCloud c;
+  const Eigen::Vector3d x(1, 0, 0), y(0, 1, 0), z(0, 0, 1), o(0, 0, 0);
+  const std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, Eigen::Vector3d>> faces = {
+      {o, y, x}, {o + z, x, y}, {o, x, z}, {o + y, z, x}, {o, z, y}, {o + x, y, z}};
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto& [origin, u, v] = faces[f];
+    c.Append(testing::SampleRectangle(origin, u, v, 3000, 40 + f), static_cast<int>(f));
+  }
+  testing::AddNormalNoise(c, 0.005, 50);
+  return c;
+}
+
+TEST(ReconstructTest, RunsEveryStageAndWritesTheArtifacts) {
+  const testing::LabeledCloud box = Box();
+  std::vector<std::string> stages;
+  RunContext context({.threads = 2, .progress = [&](std::string_view stage, double) {
+                        if (stages.empty() || stages.back() != stage) stages.emplace_back(stage);
+                      }});
+  absl::StatusOr<Reconstruction> r = Reconstruct(box.cloud, ReconstructOptions{}, context);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->detection.primitives.size(), 6u);
+  EXPECT_EQ(r->curves.curves.size(), 6u) << "one outer loop per face";
+  ASSERT_EQ(r->timings.size(), 4u);
+  const std::vector<std::string> order = {"estimate", "detect", "boundary", "optimize"};
+  for (size_t s = 0; s < order.size(); ++s) EXPECT_EQ(r->timings[s].stage, order[s]);
+  EXPECT_EQ(stages, order);
+
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "reconstruct";
+  std::filesystem::create_directories(dir);
+  ASSERT_TRUE(
+      WriteArtifacts(
+          dir.string(),
+          {.file = "box", .format = "ply", .encoding = "ascii", .points = box.size(), .dropped = 0},
+          ReconstructOptions{}, 2, box.cloud, *r)
+          .ok());
+  for (std::string_view f : {kLabelsFile, kPrimitivesFile, kCurvesFile, kReportFile}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  }
+  std::ifstream report(dir / kReportFile);
+  const nlohmann::json j = nlohmann::json::parse(report);
+  EXPECT_EQ(j["curves"], 6);
+  EXPECT_GT(j["timings_s"]["total"].get<double>(), 0.0);
+}
+
+TEST(ReconstructTest, BadOptionsNameTheirStage) {
+  ReconstructOptions options;
+  options.boundary.sectors = 1;
+  RunContext context;
+  const absl::StatusOr<Reconstruction> r = Reconstruct(Box().cloud, options, context);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("boundary: sectors"), std::string::npos) << r.status();
+}
+
+TEST(ReconstructTest, EmptyCloudIsInvalid) {
+  RunContext context;
+  EXPECT_EQ(Reconstruct(cloud::PointCloud{}, ReconstructOptions{}, context).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(ReconstructTest, OverallFractionRunsFromZeroToOne) {
+  EXPECT_DOUBLE_EQ(OverallFraction("estimate", 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(OverallFraction("optimize", 1.0), 1.0);
+  EXPECT_LT(OverallFraction("estimate", 1.0), OverallFraction("detect", 0.5));
+  EXPECT_DOUBLE_EQ(OverallFraction("unknown", 0.5), 0.0);
+}
+
+}  // namespace
+}  // namespace primesh::pipeline
