@@ -29,3 +29,7 @@ if(CGAL_FOUND)
 else()
   message(STATUS "CGAL not found: cgal_ransac_bench is not built (apt-get install libcgal-dev)")
 endif()
+
+# Boundary curves through the pipeline on parts with known edges (a plain program).
+add_executable(curves_bench curves_bench.cc)
+target_link_libraries(curves_bench PRIVATE primesh::pipeline primesh::testing)

@@ -558,11 +558,21 @@ void Detector::Finish(Detection& out) {
     if (relabel[i] != label_[i]) ++out.reassigned_points;
     if (relabel[i] >= 0) ++count[relabel[i]];
   }
+  // A last least-squares fit on each shape's final points: the points its neighbours claim
+  // better (the blurred band along a shared edge) no longer pull it off, which at 2 % noise moves
+  // a box face by a third of σ.
+  std::vector<std::vector<Eigen::Vector3d>> final_points(shapes), final_normals(shapes);
+  for (uint32_t i = 0; i < ws_.size(); ++i) {
+    if (relabel[i] < 0) continue;
+    final_points[relabel[i]].push_back(ws_.position[i]);
+    final_normals[relabel[i]].push_back(ws_.normal[i]);
+  }
   std::vector<int32_t> new_id(shapes, -1);
   for (size_t s = 0; s < shapes; ++s) {
     if (count[s] < min_support_) continue;
     new_id[s] = static_cast<int32_t>(out.primitives.size());
-    out.primitives.push_back({shapes_[s], 0, 0.0});
+    const std::optional<Shape> refit = Refit(shapes_[s], final_points[s], final_normals[s]);
+    out.primitives.push_back({refit ? *refit : shapes_[s], 0, 0.0});
   }
   std::vector<double> squared(out.primitives.size(), 0.0);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
