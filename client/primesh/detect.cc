@@ -19,12 +19,7 @@ int RunDetect(const JobArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   std::optional<io::ReadResult> scan = ReadInput(args.input);
   if (!scan) return kExitBadInput;
-  std::error_code error;
-  std::filesystem::create_directories(args.output, error);
-  if (error) {
-    return ReportFailure(args.output,
-                         absl::UnavailableError("cannot create the directory: " + error.message()));
-  }
+  if (!CreateOutputDirectory(args.output)) return kExitFailed;
   ProgressPrinter printer(args.quiet);
   RunContext context({.threads = args.threads, .progress = printer.Callback()});
   absl::StatusOr<estimate::PointEstimates> estimates =

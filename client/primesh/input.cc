@@ -1,6 +1,7 @@
 #include "input.h"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "absl/strings/str_cat.h"
 #include "exit_codes.h"
@@ -20,6 +21,14 @@ int ReportFailure(std::string_view what, const absl::Status& status) {
   std::fprintf(stderr, "primesh: %s: %s\n", std::string(what).c_str(),
                std::string(status.message()).c_str());
   return status.code() == absl::StatusCode::kInvalidArgument ? kExitUsage : kExitFailed;
+}
+
+bool CreateOutputDirectory(const std::string& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (!error) return true;
+  ReportFailure(dir, absl::UnavailableError("cannot create the directory: " + error.message()));
+  return false;
 }
 
 }  // namespace primesh::cli

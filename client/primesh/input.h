@@ -17,6 +17,9 @@ std::optional<io::ReadResult> ReadInput(const std::string& path);
 // input was read: kExitUsage for bad options (kInvalidArgument), kExitFailed otherwise.
 int ReportFailure(std::string_view what, const absl::Status& status);
 
+// Creates the output directory `dir` (and its parents); false after printing why it could not.
+bool CreateOutputDirectory(const std::string& dir);
+
 }  // namespace primesh::cli
 
 #endif  // PRIMESH_CLIENT_INPUT_H_

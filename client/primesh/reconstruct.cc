@@ -16,12 +16,7 @@ namespace {
 int RunReconstruct(const JobArgs& args) {
   std::optional<io::ReadResult> scan = ReadInput(args.input);
   if (!scan) return kExitBadInput;
-  std::error_code error;
-  std::filesystem::create_directories(args.output, error);
-  if (error) {
-    return ReportFailure(args.output,
-                         absl::UnavailableError("cannot create the directory: " + error.message()));
-  }
+  if (!CreateOutputDirectory(args.output)) return kExitFailed;
   ProgressPrinter printer(args.quiet);
   RunContext context({.threads = args.threads, .progress = printer.Callback()});
   pipeline::ReconstructOptions options;

@@ -143,15 +143,7 @@ void Problem::Relabel() {
       for (size_t step = 0; step < length / 2; ++step) middle = Next(middle);
       for (size_t u = first, step = 0; step < length; u = Next(u), ++step) {
         seen[u - begin] = 1;
-        if (u == middle) continue;
-        int closest = adjacent_[u][0];
-        double best = std::numeric_limits<double>::infinity();
-        for (int j : adjacent_[u]) {
-          const double d = std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[u]));
-          if (d < best) best = d, closest = j;
-        }
-        adjacent_[u] = {closest};
-        kind_[u] = PointKind::kIntersection;
+        if (u != middle) DemoteToIntersection(u);
       }
     }
   }
@@ -165,17 +157,21 @@ void Problem::Relabel() {
     const Eigen::Vector3d q = ProjectOntoAll(shapes, x_[v]);
     if ((q - x_[v]).norm() <= options_.intersection_radius_factor * radius_[v]) {
       x_[v] = q;
-      continue;
+    } else {
+      DemoteToIntersection(v);
     }
-    int closest = adjacent_[v][0];
-    double best = std::numeric_limits<double>::infinity();
-    for (int j : adjacent_[v]) {
-      const double d = std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[v]));
-      if (d < best) best = d, closest = j;
-    }
-    adjacent_[v] = {closest};
-    kind_[v] = PointKind::kIntersection;
   }
+}
+
+void Problem::DemoteToIntersection(size_t v) {
+  int closest = adjacent_[v][0];
+  double best = std::numeric_limits<double>::infinity();
+  for (int j : adjacent_[v]) {
+    const double d = std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[v]));
+    if (d < best) best = d, closest = j;
+  }
+  adjacent_[v] = {closest};
+  kind_[v] = PointKind::kIntersection;
 }
 
 double Problem::Energy(const std::vector<Eigen::Vector3d>& x,

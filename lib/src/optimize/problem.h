@@ -49,6 +49,8 @@ class Problem {
   size_t Offset(size_t curve) const { return offset_[curve]; }
   size_t Next(size_t i) const;
   size_t Previous(size_t i) const;
+  // Makes corner v an intersection point of the adjacent shape nearest to it.
+  void DemoteToIntersection(size_t v);
 
   const detect::Detection& detection_;
   const OptimizeOptions& options_;
