@@ -1,2 +1,3 @@
-primesh_library(NAME boundary SRCS boundary.cc candidates.cc loops.cc DEPS
-                    primesh::detect primesh::estimate primesh::cloud primesh::core absl::strings)
+primesh_library(NAME boundary
+  SRCS boundary.cc candidates.cc loops.cc
+  DEPS primesh::detect primesh::estimate primesh::cloud primesh::core absl::strings)

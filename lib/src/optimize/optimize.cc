@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "problem.h"
+#include "shared_runs.h"
 
 namespace primesh::optimize {
 namespace {
@@ -149,8 +150,10 @@ absl::StatusOr<OptimizedCurves> OptimizeBoundaries(const cloud::PointCloud& clou
       direction[i] = -gradient[i] + beta * direction[i];
     }
   }
-  out.shared_points = problem.ShareIntersections();
+  out.shared_points = problem.SnapToEdges();
   out.curves = problem.TakeCurves();
+  out.shared_points +=
+      internal::ShareRuns(out.curves, detection, options.intersection_radius_factor * scale);
   context.ReportProgress("optimize", 1.0);
   return out;
 }

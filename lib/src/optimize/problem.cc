@@ -221,60 +221,18 @@ double Problem::Energy(const std::vector<Eigen::Vector3d>& x,
   return energy;
 }
 
-size_t Problem::ShareIntersections() {
-  std::vector<Eigen::Vector3f> p(x_.size());
-  for (size_t v = 0; v < x_.size(); ++v) p[v] = x_[v].cast<float>();
-  const cloud::KdTree tree(p);
-  std::vector<cloud::Neighbor> near;
+size_t Problem::SnapToEdges() {
   auto primitive = [&](size_t v) { return curves_[curve_of_[v]].primitive; };
-  // The closest labelled point of shape j whose neighbours include i, within reach of v.
-  auto partner = [&](size_t v, int j) -> size_t {
-    const int i = primitive(v);
-    tree.Radius(p[v], static_cast<float>(options_.intersection_radius_factor * radius_[v]), near);
-    for (const cloud::Neighbor& nb : near) {
-      const size_t u = nb.index;
-      if (primitive(u) != j || kind_[u] != PointKind::kIntersection) continue;
-      if (std::find(adjacent_[u].begin(), adjacent_[u].end(), i) != adjacent_[u].end()) return u;
-    }
-    return SIZE_MAX;
-  };
   auto shapes_of = [&](size_t v) {
     std::vector<const detect::Shape*> s = {&detection_.primitives[primitive(v)].shape};
     for (int j : adjacent_[v]) s.push_back(&detection_.primitives[j].shape);
     return s;
   };
   size_t shared = 0;
-  std::vector<uint8_t> done(x_.size(), 0);
   for (size_t v = 0; v < x_.size(); ++v) {
-    if (kind_[v] != PointKind::kIntersection || done[v]) continue;
-    const size_t u = partner(v, adjacent_[v][0]);
-    const double reach = options_.intersection_radius_factor * radius_[v];
-    if (u != SIZE_MAX && !done[u] && partner(u, primitive(v)) == v) {
-      const Eigen::Vector3d q = ProjectOntoAll(shapes_of(v), 0.5 * (x_[v] + x_[u]));
-      if ((q - x_[v]).norm() <= reach) {
-        x_[v] = x_[u] = q;
-        done[v] = done[u] = 1;
-        shared += 2;
-        continue;
-      }
-    }
+    if (kind_[v] != PointKind::kIntersection) continue;
     const Eigen::Vector3d q = ProjectOntoAll(shapes_of(v), x_[v]);
-    if ((q - x_[v]).norm() <= reach) x_[v] = q;
-  }
-  // The unpaired: a copy goes into the neighbour's curve next to its closest point there, on
-  // the side it lies.
-  for (size_t v = 0; v < x_.size(); ++v) {
-    if (kind_[v] != PointKind::kIntersection || done[v]) continue;
-    const size_t u = partner(v, adjacent_[v][0]);
-    if (u == SIZE_MAX) continue;
-    const Eigen::Vector3d ahead = x_[Next(u)] - x_[u];
-    const double t = (x_[v] - x_[u]).dot(ahead) / std::max(ahead.squaredNorm(), 1e-300);
-    if (t >= 0.0) {
-      insertions_.push_back({u, t, x_[v], primitive(v)});
-    } else {
-      insertions_.push_back({Previous(u), 1.0 + t, x_[v], primitive(v)});
-    }
-    shared += 2;
+    if ((q - x_[v]).norm() <= options_.intersection_radius_factor * radius_[v]) x_[v] = q;
   }
   // Corners of the same shapes seen from each of their curves: one position.
   std::vector<size_t> corners;
@@ -315,21 +273,12 @@ size_t Problem::ShareIntersections() {
 }
 
 std::vector<Curve> Problem::TakeCurves() {
-  std::sort(insertions_.begin(), insertions_.end(), [](const Insertion& a, const Insertion& b) {
-    return a.after != b.after ? a.after < b.after : a.key < b.key;
-  });
-  auto next_insertion = insertions_.begin();
   for (size_t c = 0; c < curves_.size(); ++c) {
     Curve& curve = curves_[c];
     for (size_t v = offset_[c]; v < offset_[c + 1]; ++v) {
       curve.points.push_back(x_[v]);
       curve.kinds.push_back(kind_[v]);
       curve.adjacent.push_back(adjacent_[v]);
-      for (; next_insertion != insertions_.end() && next_insertion->after == v; ++next_insertion) {
-        curve.points.push_back(next_insertion->position);
-        curve.kinds.push_back(PointKind::kIntersection);
-        curve.adjacent.push_back({next_insertion->adjacent});
-      }
     }
   }
   return std::move(curves_);

@@ -37,11 +37,9 @@ class Problem {
   double Energy(const std::vector<Eigen::Vector3d>& x,
                 std::vector<Eigen::Vector3d>* gradient) const;
 
-  // Moves each intersection point and its mutual nearest on the neighbouring shape's curves to
-  // one shared position on both shapes, and copies the others into the neighbour's curve beside
-  // their nearest there; corners of the same shapes go to one position. Returns how many points
-  // were shared.
-  size_t ShareIntersections();
+  // Moves each intersection point onto both its shapes and the corners of the same shapes, seen
+  // from each of their curves, to one position. Returns how many corner points were merged.
+  size_t SnapToEdges();
 
   std::vector<Curve> TakeCurves();
 
@@ -62,15 +60,6 @@ class Problem {
   std::vector<PointKind> kind_;
   std::vector<std::vector<int>> adjacent_;
   std::vector<ShapeData> data_;
-  // Intersection points without a mutual partner, copied into the neighbour's curve right after
-  // variable `after` (ordered by `key` along the curve), so that both curves hold them.
-  struct Insertion {
-    size_t after;
-    double key;
-    Eigen::Vector3d position;
-    int adjacent;
-  };
-  std::vector<Insertion> insertions_;
 };
 
 // Projects p onto every shape of `shapes` at once (Gauss–Newton on their signed distances, damped

@@ -80,6 +80,31 @@ TEST_P(BoxTest, CornersAndEdgesLandOnTheTrueBox) {
 
 INSTANTIATE_TEST_SUITE_P(Noise, BoxTest, ::testing::Values(0.005, 0.02));
 
+// Every intersection point of a face is a point of the neighbouring face's curve too, exactly.
+TEST_P(BoxTest, NeighbouringFacesShareTheirEdgePoints) {
+  std::vector<detect::Shape> shapes;
+  testing::LabeledCloud box = boundary_test::UnitBox(3, &shapes);
+  const Truth t = boundary_test::Prepare(std::move(box), shapes, GetParam(), 4);
+  const OptimizedCurves curves = Optimize(t, boundary_test::Find(t));
+  size_t intersections = 0, shared = 0;
+  for (const Curve& c : curves.curves) {
+    for (size_t k = 0; k < c.points.size(); ++k) {
+      if (c.kinds[k] != PointKind::kIntersection) continue;
+      ++intersections;
+      for (const Curve& other : curves.curves) {
+        if (other.primitive != c.adjacent[k][0]) continue;
+        if (std::find(other.points.begin(), other.points.end(), c.points[k]) !=
+            other.points.end()) {
+          ++shared;
+          break;
+        }
+      }
+    }
+  }
+  EXPECT_GT(intersections, 100u);
+  EXPECT_EQ(shared, intersections);
+}
+
 TEST(OptimizeTest, CylinderFootIsSharedWithThePlane) {
   const Truth t = boundary_test::Prepare(
       boundary_test::CylinderOnPlane(11),
