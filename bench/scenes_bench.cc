@@ -1,8 +1,9 @@
 // primesh's estimation + detection on the simulated scenes of tests/testing/benchmark_scenes.h:
 // primitive recall and precision (issue 3's rule: same type, point IoU ≥ 0.5, one to one) and
 // times, as a Markdown table, followed by what was missed or detected in excess. Not run by ctest:
-//   build/bin/scenes_bench [--threads=N] [--seed=N] [--quick]
-// --quick runs every scene at 50k points only.
+//   build/bin/scenes_bench [--threads=N] [--seed=N] [--quick] [--only=SCENE] [--points=N]
+// --quick runs every scene at 50k points only; --only keeps one scene (room, facade, cad_part,
+// pipe_rack); --points sets every kept case's size.
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -42,6 +43,8 @@ int main(int argc, char** argv) {
   int threads = 2;
   uint64_t seed = 1;
   bool quick = false;
+  std::string only;
+  size_t points = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     if (arg.starts_with("--threads=")) {
@@ -50,14 +53,21 @@ int main(int argc, char** argv) {
       seed = std::strtoull(argv[i] + 7, nullptr, 10);
     } else if (arg == "--quick") {
       quick = true;
+    } else if (arg.starts_with("--only=")) {
+      only = std::string(arg.substr(7));
+    } else if (arg.starts_with("--points=")) {
+      points = std::strtoull(argv[i] + 9, nullptr, 10);
     } else {
-      std::cerr << "usage: scenes_bench [--threads=N] [--seed=N] [--quick]\n";
+      std::cerr << "usage: scenes_bench [--threads=N] [--seed=N] [--quick] [--only=SCENE] "
+                   "[--points=N]\n";
       return 2;
     }
   }
   std::string details;
   std::cout << primesh::bench::MarkdownHeader();
-  for (const Case& c : Cases(quick)) {
+  for (Case c : Cases(quick)) {
+    if (!only.empty() && c.name != only) continue;
+    if (points > 0) c.points = points;
     const primesh::testing::BenchmarkScene scene = c.make(c.points, seed);
     const primesh::bench::SceneRun run = primesh::bench::RunPrimesh(scene, threads, seed);
     std::cout << primesh::bench::MarkdownRow(scene, run) << std::flush;

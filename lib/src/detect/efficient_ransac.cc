@@ -37,10 +37,12 @@ constexpr size_t kMaxDraws = 200'000;
 // The local-bias test (Detector::Unbiased): neighbours on each side of a point in Morton order,
 // and the allowance for the mean signed residual of m points, in units of their σ:
 // kBiasZ / √m (the spread of a true shape's mean) plus kBiasFloor (real surfaces bow, and
-// registration leaves passes offset by a fraction of σ, without the shape being wrong).
+// registration leaves passes offset by a fraction of σ, without the shape being wrong). A floor of
+// σ/4 cut the walls of the simulated facade scan apart; σ/2 keeps them whole and still stops the
+// wrapping shapes of a box at 2 % noise.
 constexpr int kBiasWindow = 24;
 constexpr double kBiasZ = 3.0;
-constexpr double kBiasFloor = 0.25;
+constexpr double kBiasFloor = 0.5;
 
 size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
 
@@ -320,6 +322,9 @@ std::vector<Eigen::Vector2d> Detector::DomainCoordinates(const Shape& shape,
 // true shape's average out to zero within σ/√m.
 std::vector<uint32_t> Detector::Unbiased(const Shape& shape,
                                          std::span<const uint32_t> support) const {
+  // A plane cannot wrap round anything; real walls bow and carry registration offsets of about
+  // σ, which the test would cut out of them.
+  if (TypeOf(shape) == ShapeType::kPlane) return {support.begin(), support.end()};
   std::vector<double> residual(support.size());
   (void)ParallelFor(context_, support.size(), 8192, [&](size_t begin, size_t end, size_t) {
     for (size_t j = begin; j < end; ++j) {
