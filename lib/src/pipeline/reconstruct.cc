@@ -16,11 +16,12 @@ struct StageWeight {
   double weight;
 };
 
-// Shares of the run time on the bundled room scan (112k points: estimate 0.7 s, detect 2–20 s
-// depending on how much clutter it has to rule out) and on the generated 600k room (2.7 s and
-// 1.9 s): detection takes about as long as estimation or longer.
+// Shares of the run time, measured (2 threads): the bundled room scan (112k points) spends
+// 0.75 s estimating, 11–23 s detecting, 0.4 s on boundaries and 0.1 s optimising; the generated
+// 600k room 2.7 s / 1.9 s / –; a 60k-point box at 2 % noise 5 s / 13 s / 3 s / 0.02 s. Detection
+// dominates; the boundary step is a few per cent.
 constexpr std::array<StageWeight, 4> kStageWeights = {
-    {{"estimate", 0.35}, {"detect", 0.55}, {"boundary", 0.05}, {"optimize", 0.05}}};
+    {{"estimate", 0.25}, {"detect", 0.67}, {"boundary", 0.06}, {"optimize", 0.02}}};
 
 absl::Status InStage(std::string_view stage, const absl::Status& status) {
   if (status.ok() || absl::IsCancelled(status) || absl::IsDeadlineExceeded(status)) return status;
