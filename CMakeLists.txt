@@ -24,6 +24,8 @@ include(cmake/dependencies.cmake)
 include(cmake/primesh.cmake)
 
 add_subdirectory(lib)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)
 if(PRIMESH_BUILD_TESTS)
   enable_testing()

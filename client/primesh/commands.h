@@ -24,6 +24,11 @@ void RegisterDetect(CLI::App& app, RunFunction& run);
 
 void RegisterReconstruct(CLI::App& app, RunFunction& run);
 
+// primesh submit / watch / fetch / cancel / list: the client of primesh-server (--server,
+// --token-file). Exit codes as for reconstruct, plus 4 for a job that failed or was cancelled
+// and 5 for a server that cannot be reached.
+void RegisterServiceCommands(CLI::App& app, RunFunction& run);
+
 }  // namespace primesh::cli
 
 #endif  // PRIMESH_CLIENT_COMMANDS_H_

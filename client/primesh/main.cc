@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   RegisterEstimate(app, run);
   RegisterDetect(app, run);
   RegisterReconstruct(app, run);
+  RegisterServiceCommands(app, run);
   // CLI11 answers `primesh unknown --help` with the top-level help and exit 0; scripts probe for a
   // subcommand that way, so an unknown one must fail first.
   if (argc > 1 && argv[1][0] != '-') {
