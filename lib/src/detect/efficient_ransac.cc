@@ -34,6 +34,11 @@ constexpr int kDrawTries = 16;
 constexpr double kMinMeanWeight = 0.25;
 // A bound on minimal sets drawn, for data where the stopping rule would take very long.
 constexpr size_t kMaxDraws = 200'000;
+// Extraction attempts per round, and failed ones in all. Candidates that qualify by their subset
+// score but whose connected support falls short go back with their exact score; on clutter they
+// can pile up and be retried round after round, each attempt a pass over every point.
+constexpr int kAttemptsPerRound = 64;
+constexpr size_t kMaxFailedExtractions = 2'000;
 // The local-bias test (Detector::Unbiased): neighbours on each side of a point in Morton order,
 // and the allowance for the mean signed residual of m points, in units of their σ:
 // kBiasZ / √m (the spread of a true shape's mean) plus kBiasFloor (real surfaces bow, and
@@ -198,6 +203,7 @@ class Detector {
   size_t draws_ = 0;
   double loose_normal_cos_ = 0.5;
   size_t replaced_at_extraction_ = 0;
+  size_t failed_extractions_ = 0;
 };
 
 absl::Status Detector::DrawRound() {
@@ -468,12 +474,14 @@ absl::Status Detector::Run(Detection& out) {
     // its exact score): then the next one is tried, and the stopping rule below still applies —
     // else clutter, whose candidates keep qualifying and keep failing, would run to kMaxDraws.
     bool added = false;
-    while (!added) {
+    for (int attempt = 0; attempt < kAttemptsPerRound && !added; ++attempt) {
       const std::optional<size_t> best = Extractable();
       if (!best) break;
       PRIMESH_ASSIGN_OR_RETURN(added, Extract(*best));
+      if (!added) ++failed_extractions_;
     }
     if (added) continue;
+    if (failed_extractions_ >= kMaxFailedExtractions) break;
     // §4.1's stopping rule: a shape of ν points would have been drawn with probability p.
     const double p_min = DrawProbability(static_cast<double>(min_support_), max_minimal_);
     const double missed = std::pow(1.0 - std::min(p_min, 1.0), static_cast<double>(draws_));

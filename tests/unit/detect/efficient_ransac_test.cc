@@ -280,6 +280,27 @@ TEST(DetectTest, APlaneIsNotReportedAsACurvedShape) {
   EXPECT_EQ(TypeOf(out.detection.primitives[0].shape), ShapeType::kPlane);
 }
 
+// Small scans ran for minutes once: candidates whose subset score qualified but whose connected
+// support fell short went back and were retried round after round. The work is bounded now; the
+// bound on draws shows it.
+TEST(DetectTest, SmallNoisyBoxesFinishWithTheirSixFaces) {
+  for (uint64_t seed : {1, 2, 3, 11}) {
+    Scene scene;
+    const Eigen::Vector3d x(1, 0, 0), y(0, 1, 0), z(0, 0, 1), o(0, 0, 0);
+    const std::vector<std::tuple<Eigen::Vector3d, Eigen::Vector3d, Eigen::Vector3d>> faces = {
+        {o, y, x}, {o + z, x, y}, {o, x, z}, {o + y, z, x}, {o, z, y}, {o + x, y, z}};
+    for (size_t f = 0; f < faces.size(); ++f) {
+      const auto& [origin, u, v] = faces[f];
+      scene.cloud.Append(testing::SampleRectangle(origin, u, v, 500, seed * 10 + f),
+                         static_cast<int>(f));
+    }
+    Corrupt(scene, 0.003, 0.0, seed);
+    const Outcome out = DetectScene(scene);
+    EXPECT_EQ(out.detection.primitives.size(), 6u) << "seed " << seed;
+    EXPECT_LT(out.detection.candidates_drawn, 100'000u) << "seed " << seed;
+  }
+}
+
 TEST(DetectTest, DegenerateInputsGiveNoShapes) {
   std::vector<cloud::PointCloud> clouds(3);
   for (int i = 0; i < 2000; ++i) clouds[0].positions.emplace_back(0.001f * i, 0.002f * i, 0.0f);
