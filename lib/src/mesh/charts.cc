@@ -1,0 +1,126 @@
+#include "charts.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace primesh::mesh::internal {
+namespace {
+
+// A fixed orthonormal pair perpendicular to the unit n, with e1 × e2 = n.
+void Frame(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+  const Eigen::Vector3d helper =
+      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  e1 = n.cross(helper).normalized();
+  e2 = n.cross(e1);
+}
+
+double Wrap(double angle, double ref) {
+  return angle + 2.0 * std::numbers::pi * std::round((ref - angle) / (2.0 * std::numbers::pi));
+}
+
+}  // namespace
+
+std::optional<Chart> Chart::For(const detect::Shape& shape,
+                                const Eigen::Vector3d& sphere_centre_direction) {
+  Chart c;
+  c.type_ = detect::TypeOf(shape);
+  if (const auto* p = std::get_if<detect::Plane>(&shape)) {
+    c.axis_ = p->normal.normalized();
+    c.origin_ = -p->d * c.axis_;
+  } else if (const auto* s = std::get_if<detect::Sphere>(&shape)) {
+    c.origin_ = s->center;
+    c.radius_ = s->radius;
+    c.axis_ = sphere_centre_direction.normalized();
+  } else if (const auto* y = std::get_if<detect::Cylinder>(&shape)) {
+    c.origin_ = y->axis_point;
+    c.axis_ = y->axis.normalized();
+    c.radius_ = y->radius;
+    c.periodic_ = true;
+  } else if (const auto* k = std::get_if<detect::Cone>(&shape)) {
+    c.origin_ = k->apex;
+    c.axis_ = k->axis.normalized();
+    c.sine_ = std::sin(k->half_angle);
+    c.cosine_ = std::cos(k->half_angle);
+    c.periodic_ = true;
+  } else {
+    return std::nullopt;
+  }
+  Frame(c.axis_, c.e1_, c.e2_);
+  return c;
+}
+
+Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d q = p - origin_;
+  switch (type_) {
+    case detect::ShapeType::kPlane:
+      return {q.dot(e1_), q.dot(e2_)};
+    case detect::ShapeType::kSphere: {
+      // Stereographic projection from −axis onto the tangent plane at +axis, scaled so that it
+      // is an isometry at the centre: 2R·tan(γ/2) from the centre.
+      const Eigen::Vector3d u = q.normalized();
+      const double f = 2.0 * radius_ / std::max(1.0 + u.dot(axis_), 1e-12);
+      return {f * u.dot(e1_), f * u.dot(e2_)};
+    }
+    case detect::ShapeType::kCylinder:
+      return {std::atan2(q.dot(e2_), q.dot(e1_)), q.dot(axis_)};
+    case detect::ShapeType::kCone: {
+      const double h = q.dot(axis_);
+      const double r = (q - h * axis_).norm();
+      // Distance from the apex along the generator through the projection.
+      const double l = std::max(0.0, h * cosine_ + r * sine_);
+      return {std::atan2(q.dot(e2_), q.dot(e1_)), l};
+    }
+    default:
+      return {0, 0};
+  }
+}
+
+Eigen::Vector2d Chart::ToPlane(const Eigen::Vector2d& raw) const {
+  switch (type_) {
+    case detect::ShapeType::kCylinder:
+      return {radius_ * raw.x(), raw.y()};
+    case detect::ShapeType::kCone: {
+      const double beta = raw.x() * sine_;
+      return {raw.y() * std::cos(beta), raw.y() * std::sin(beta)};
+    }
+    default:
+      return raw;
+  }
+}
+
+Eigen::Vector2d Chart::FromPlane(const Eigen::Vector2d& xy, double angle_ref) const {
+  switch (type_) {
+    case detect::ShapeType::kCylinder:
+      return {xy.x() / radius_, xy.y()};
+    case detect::ShapeType::kCone: {
+      const double beta = Wrap(std::atan2(xy.y(), xy.x()), angle_ref * sine_);
+      return {beta / sine_, xy.norm()};
+    }
+    default:
+      return xy;
+  }
+}
+
+Eigen::Vector3d Chart::ToSurface(const Eigen::Vector2d& raw) const {
+  switch (type_) {
+    case detect::ShapeType::kPlane:
+      return origin_ + raw.x() * e1_ + raw.y() * e2_;
+    case detect::ShapeType::kSphere: {
+      const Eigen::Vector2d x = raw / (2.0 * radius_);
+      const double rho2 = x.squaredNorm();
+      const Eigen::Vector3d u =
+          (2.0 * x.x() * e1_ + 2.0 * x.y() * e2_ + (1.0 - rho2) * axis_) / (1.0 + rho2);
+      return origin_ + radius_ * u;
+    }
+    case detect::ShapeType::kCylinder:
+      return origin_ + raw.y() * axis_ +
+             radius_ * (std::cos(raw.x()) * e1_ + std::sin(raw.x()) * e2_);
+    case detect::ShapeType::kCone:
+      return origin_ + raw.y() * (cosine_ * axis_ +
+                                  sine_ * (std::cos(raw.x()) * e1_ + std::sin(raw.x()) * e2_));
+    default:
+      return origin_;
+  }
+}
+
+}  // namespace primesh::mesh::internal

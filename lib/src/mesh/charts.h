@@ -1,0 +1,42 @@
+// 2D charts of the shapes, in which regions are triangulated: a plane's frame, the unrolled
+// cylinder, the developed cone (both isometries; their angle is periodic and a band is cut along
+// a seam), and a stereographic chart of the sphere about a region's centre (conformal, so good
+// triangles stay good; no seam, the pole of the projection lies outside the region).
+#ifndef PRIMESH_SRC_MESH_CHARTS_H_
+#define PRIMESH_SRC_MESH_CHARTS_H_
+
+#include <optional>
+
+#include "Eigen/Core"
+#include "Eigen/Geometry"
+#include "primesh/detect/shapes.h"
+
+namespace primesh::mesh::internal {
+
+class Chart {
+ public:
+  // nullopt for a shape type without a chart here (the torus).
+  static std::optional<Chart> For(const detect::Shape& shape,
+                                  const Eigen::Vector3d& sphere_centre_direction);
+
+  // True when Raw().x() is an angle of period 2π (cylinder, cone).
+  bool periodic() const { return periodic_; }
+  // The raw coordinates of p's projection: (angle, height) on a cylinder, (angle, distance from
+  // the apex) on a cone, the chart's plane coordinates otherwise.
+  Eigen::Vector2d Raw(const Eigen::Vector3d& p) const;
+  // Raw coordinates (the angle unwrapped by the caller) to the plane the triangulation sees.
+  Eigen::Vector2d ToPlane(const Eigen::Vector2d& raw) const;
+  // Back: raw coordinates, the angle within π of angle_ref.
+  Eigen::Vector2d FromPlane(const Eigen::Vector2d& xy, double angle_ref) const;
+  Eigen::Vector3d ToSurface(const Eigen::Vector2d& raw) const;
+
+ private:
+  detect::ShapeType type_ = detect::ShapeType::kPlane;
+  bool periodic_ = false;
+  Eigen::Vector3d origin_, axis_, e1_, e2_;
+  double radius_ = 0, sine_ = 0, cosine_ = 0;
+};
+
+}  // namespace primesh::mesh::internal
+
+#endif  // PRIMESH_SRC_MESH_CHARTS_H_

@@ -1,0 +1,177 @@
+// The mesh checks: manifoldness, degeneracy, self-intersections (over a uniform grid), cracks,
+// orientation and watertightness.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+#include <vector>
+
+#include "Eigen/Geometry"
+#include "primesh/mesh/mesh.h"
+
+namespace primesh::mesh {
+namespace {
+
+using Eigen::Vector3d;
+
+// Whether the open segment pq crosses the interior of triangle abc (Möller–Trumbore), with a
+// relative margin so that touching along shared boundaries does not count.
+bool SegmentHitsTriangle(const Vector3d& p, const Vector3d& q, const Vector3d& a, const Vector3d& b,
+                         const Vector3d& c) {
+  constexpr double kMargin = 1e-7;
+  const Vector3d d = q - p, e1 = b - a, e2 = c - a;
+  const Vector3d h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-14 * d.norm() * e1.norm() * e2.norm()) return false;  // parallel
+  const Vector3d s = p - a;
+  const double u = s.dot(h) / det;
+  if (u < kMargin || u > 1 - kMargin) return false;
+  const Vector3d qv = s.cross(e1);
+  const double v = d.dot(qv) / det;
+  if (v < kMargin || u + v > 1 - kMargin) return false;
+  const double t = e2.dot(qv) / det;
+  return t > kMargin && t < 1 - kMargin;
+}
+
+bool TrianglesIntersect(const TriangleMesh& m, size_t f, size_t g) {
+  const auto& F = m.faces[f];
+  const auto& G = m.faces[g];
+  for (int i = 0; i < 3; ++i) {
+    if (SegmentHitsTriangle(m.vertices[F[i]], m.vertices[F[(i + 1) % 3]], m.vertices[G[0]],
+                            m.vertices[G[1]], m.vertices[G[2]]) ||
+        SegmentHitsTriangle(m.vertices[G[i]], m.vertices[G[(i + 1) % 3]], m.vertices[F[0]],
+                            m.vertices[F[1]], m.vertices[F[2]])) {
+      return true;
+    }
+  }
+  return false;
+}
+
+int Find(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+}  // namespace
+
+MeshChecks CheckMesh(const TriangleMesh& mesh,
+                     const std::vector<std::array<int32_t, 2>>* free_boundary_edges,
+                     size_t max_pair_tests) {
+  MeshChecks c;
+  const size_t nf = mesh.faces.size(), nv = mesh.vertices.size();
+  Eigen::AlignedBox3d box;
+  for (const Vector3d& v : mesh.vertices) box.extend(v);
+  const double diagonal = nv ? box.diagonal().norm() : 0.0;
+  std::map<std::pair<int32_t, int32_t>, std::vector<std::pair<int, bool>>> edges;
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.faces[f];
+    const Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                           .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || n.norm() < 1e-12 * diagonal * diagonal) {
+      ++c.degenerate_faces;
+    }
+    for (int i = 0; i < 3; ++i) {
+      const int32_t a = t[i], b = t[(i + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), a < b});
+    }
+  }
+  std::vector<int> parent(nf);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& [key, faces] : edges) {
+    if (faces.size() == 1) {
+      ++c.boundary_edges;
+      const std::array<int32_t, 2> e = {key.first, key.second};
+      if (free_boundary_edges == nullptr ||
+          !std::binary_search(free_boundary_edges->begin(), free_boundary_edges->end(), e)) {
+        ++c.crack_edges;
+      }
+    }
+    if (faces.size() > 2) ++c.non_manifold_edges;
+    if (faces.size() == 2 && faces[0].second == faces[1].second) ++c.inconsistent_edges;
+    for (size_t k = 1; k < faces.size(); ++k) {
+      parent[Find(parent, faces[k].first)] = Find(parent, faces[0].first);
+    }
+  }
+  if (free_boundary_edges == nullptr) c.crack_edges = 0;
+  for (size_t f = 0; f < nf; ++f)
+    c.components += Find(parent, static_cast<int>(f)) == static_cast<int>(f);
+
+  // Vertex manifoldness: the faces round a vertex form one fan.
+  std::vector<std::vector<int>> around(nv);
+  for (size_t f = 0; f < nf; ++f) {
+    for (int i = 0; i < 3; ++i) around[mesh.faces[f][i]].push_back(static_cast<int>(f));
+  }
+  for (size_t v = 0; v < nv; ++v) {
+    const std::vector<int>& fs = around[v];
+    if (fs.size() < 2) continue;
+    std::vector<int> p(fs.size());
+    std::iota(p.begin(), p.end(), 0);
+    std::unordered_map<int32_t, int> seen;  // other vertex → first local face
+    for (size_t k = 0; k < fs.size(); ++k) {
+      for (int32_t w : mesh.faces[fs[k]]) {
+        if (w == static_cast<int32_t>(v)) continue;
+        auto [it, inserted] = seen.try_emplace(w, static_cast<int>(k));
+        if (!inserted) p[Find(p, static_cast<int>(k))] = Find(p, it->second);
+      }
+    }
+    int fans = 0;
+    for (size_t k = 0; k < fs.size(); ++k)
+      fans += Find(p, static_cast<int>(k)) == static_cast<int>(k);
+    if (fans > 1) ++c.non_manifold_vertices;
+  }
+
+  // Self-intersections: triangles binned into a grid of about one triangle per cell.
+  c.self_intersection_checked = true;
+  if (nf > 1) {
+    const double cell = std::max(diagonal / std::cbrt(static_cast<double>(nf)), 1e-12);
+    auto key = [&](const Vector3d& p) {
+      const Eigen::Vector3d q = (p - box.min()) / cell;
+      return Eigen::Vector3i(static_cast<int>(q.x()), static_cast<int>(q.y()),
+                             static_cast<int>(q.z()));
+    };
+    std::unordered_map<int64_t, std::vector<int>> grid;
+    auto hash = [](const Eigen::Vector3i& k) {
+      return (static_cast<int64_t>(k.x()) * 73856093) ^ (static_cast<int64_t>(k.y()) * 19349663) ^
+             (static_cast<int64_t>(k.z()) * 83492791);
+    };
+    std::vector<Eigen::AlignedBox3d> boxes(nf);
+    for (size_t f = 0; f < nf; ++f) {
+      for (int i = 0; i < 3; ++i) boxes[f].extend(mesh.vertices[mesh.faces[f][i]]);
+      const Eigen::Vector3i lo = key(boxes[f].min()), hi = key(boxes[f].max());
+      for (int x = lo.x(); x <= hi.x(); ++x)
+        for (int y = lo.y(); y <= hi.y(); ++y)
+          for (int z = lo.z(); z <= hi.z(); ++z)
+            grid[hash({x, y, z})].push_back(static_cast<int>(f));
+    }
+    size_t tests = 0;
+    for (const auto& [h, cell_faces] : grid) {
+      for (size_t i = 0; i < cell_faces.size() && c.self_intersection_checked; ++i) {
+        for (size_t j = i + 1; j < cell_faces.size(); ++j) {
+          const int f = cell_faces[i], g = cell_faces[j];
+          if (!boxes[f].intersects(boxes[g])) continue;
+          // Test each pair once: in the cell of the overlap's lower corner.
+          if (hash(key(boxes[f].intersection(boxes[g]).min())) != h) continue;
+          bool adjacent = false;
+          for (int32_t a : mesh.faces[f])
+            for (int32_t b : mesh.faces[g]) adjacent |= a == b;
+          if (adjacent) continue;
+          if (++tests > max_pair_tests) {
+            c.self_intersection_checked = false;
+            break;
+          }
+          c.self_intersections += TrianglesIntersect(mesh, f, g);
+        }
+      }
+    }
+  }
+  c.edge_manifold = c.non_manifold_edges == 0;
+  c.vertex_manifold = c.non_manifold_vertices == 0;
+  c.consistently_oriented = c.inconsistent_edges == 0;
+  c.closed = nf > 0 && c.boundary_edges == 0;
+  c.watertight = c.closed && c.edge_manifold && c.vertex_manifold && c.consistently_oriented &&
+                 c.self_intersections == 0 && c.degenerate_faces == 0;
+  return c;
+}
+
+}  // namespace primesh::mesh

@@ -1,0 +1,81 @@
+// Consistent orientation across regions, then outward (closed parts) or towards the sensor.
+#include <algorithm>
+#include <map>
+#include <optional>
+#include <queue>
+#include <vector>
+
+#include "Eigen/Geometry"
+#include "primesh/mesh/mesh.h"
+
+namespace primesh::mesh::internal {
+
+void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
+            const std::optional<cloud::Viewpoint>& viewpoint) {
+  const size_t nf = mesh.faces.size();
+  if (nf == 0) return;
+  int regions = 0;
+  for (int r : face_region) regions = std::max(regions, r + 1);
+  // Edges: (lo, hi) → faces, with whether the face runs lo → hi.
+  std::map<std::pair<int32_t, int32_t>, std::vector<std::pair<int, bool>>> edges;
+  for (size_t f = 0; f < nf; ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const int32_t a = mesh.faces[f][i], b = mesh.faces[f][(i + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), a < b});
+    }
+  }
+  // Region graph: two regions across a two-face edge want opposite directions there.
+  std::vector<std::vector<std::pair<int, bool>>> graph(regions);  // (other, must flip relative)
+  for (const auto& [key, faces] : edges) {
+    if (faces.size() != 2) continue;
+    const int ra = face_region[faces[0].first], rb = face_region[faces[1].first];
+    if (ra == rb) continue;
+    const bool same = faces[0].second == faces[1].second;
+    graph[ra].push_back({rb, same});
+    graph[rb].push_back({ra, same});
+  }
+  std::vector<int> flip(regions, -1), component(regions, -1);
+  int components = 0;
+  for (int r = 0; r < regions; ++r) {
+    if (flip[r] >= 0) continue;
+    flip[r] = 0;
+    component[r] = components;
+    std::queue<int> queue;
+    queue.push(r);
+    while (!queue.empty()) {
+      const int x = queue.front();
+      queue.pop();
+      for (const auto& [y, same] : graph[x]) {
+        if (flip[y] >= 0) continue;
+        flip[y] = flip[x] ^ static_cast<int>(same);
+        component[y] = components;
+        queue.push(y);
+      }
+    }
+    ++components;
+  }
+  for (size_t f = 0; f < nf; ++f) {
+    if (flip[face_region[f]]) std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+  }
+  // Per component: closed → positive volume; open → facing the viewpoint (if any).
+  std::vector<double> volume(components, 0.0), facing(components, 0.0);
+  std::vector<uint8_t> open(components, 0);
+  for (const auto& [key, faces] : edges) {
+    if (faces.size() == 1) open[component[face_region[faces[0].first]]] = 1;
+  }
+  for (size_t f = 0; f < nf; ++f) {
+    const Eigen::Vector3d& a = mesh.vertices[mesh.faces[f][0]];
+    const Eigen::Vector3d& b = mesh.vertices[mesh.faces[f][1]];
+    const Eigen::Vector3d& c = mesh.vertices[mesh.faces[f][2]];
+    const int k = component[face_region[f]];
+    volume[k] += a.dot(b.cross(c)) / 6.0;
+    if (viewpoint) facing[k] += (b - a).cross(c - a).dot(viewpoint->origin - (a + b + c) / 3.0);
+  }
+  for (size_t f = 0; f < nf; ++f) {
+    const int k = component[face_region[f]];
+    const bool reverse = open[k] ? (viewpoint && facing[k] < 0) : volume[k] < 0;
+    if (reverse) std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+  }
+}
+
+}  // namespace primesh::mesh::internal
