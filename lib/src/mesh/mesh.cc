@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <unordered_map>
 
@@ -79,8 +80,20 @@ void Simplify(const std::vector<Vector3d>& run, size_t first, size_t last, doubl
 // runs are cut at anchors (corners and changes of neighbour), each run is simplified in a
 // canonical direction (from its lexicographically smaller end) and every edge longer than its
 // shapes' edge length is split into equal parts, interpolated from the smaller end.
+struct RunKey {
+  int a, b;
+  Vector3d lo, second, hi;  // the ends, and the point after `lo` (a loop's two halves share ends)
+  bool operator<(const RunKey& o) const {
+    if (a != o.a || b != o.b) return std::make_pair(a, b) < std::make_pair(o.a, o.b);
+    if (lo != o.lo) return Less(lo, o.lo);
+    if (second != o.second) return Less(second, o.second);
+    return Less(hi, o.hi);
+  }
+};
+using SharedRuns = std::map<RunKey, std::vector<Vector3d>>;
+
 Boundary Resample(const optimize::Curve& curve, const std::vector<double>& edge_length,
-                  double tolerance) {
+                  double tolerance, SharedRuns& shared_runs) {
   // Consecutive duplicates removed first.
   std::vector<Vector3d> p;
   std::vector<std::vector<int>> adj;
@@ -137,49 +150,49 @@ Boundary Resample(const optimize::Curve& curve, const std::vector<double>& edge_
     }
     anchor[a] = anchor[b] = 1;
   }
-  std::vector<uint8_t> keep = anchor;
   size_t start = 0;
   while (!anchor[start]) ++start;
-  if (tolerance > 0) {
-    for (size_t s = 0; s < n;) {
-      const size_t from = (start + s) % n;
-      size_t len = 1;
-      while (!anchor[(from + len) % n]) ++len;
-      std::vector<Vector3d> run(len + 1);
-      for (size_t k = 0; k <= len; ++k) run[k] = p[(from + k) % n];
-      const bool reversed = Less(run.back(), run.front());
-      if (reversed) std::reverse(run.begin(), run.end());
-      std::vector<uint8_t> run_keep(len + 1, 0);
-      Simplify(run, 0, len, tolerance, run_keep);
-      for (size_t k = 1; k < len; ++k) {
-        if (run_keep[reversed ? len - k : k]) keep[(from + k) % n] = 1;
+  for (size_t s = 0; s < n;) {
+    const size_t from = (start + s) % n;
+    size_t len = 1;
+    while (!anchor[(from + len) % n]) ++len;
+    std::vector<Vector3d> run(len + 1);
+    for (size_t k = 0; k <= len; ++k) run[k] = p[(from + k) % n];
+    // The neighbour the run lies on: the one its first edge shares (−1 for a free run).
+    const std::vector<int> shared = shared_with(from, (from + 1) % n);
+    const int j = shared.empty() ? -1 : shared.front();
+    const bool reversed = Less(run.back(), run.front());
+    if (reversed) std::reverse(run.begin(), run.end());
+    const RunKey key{std::min(curve.primitive, j), std::max(curve.primitive, j), run.front(),
+                     run[1], run.back()};
+    std::vector<Vector3d> canonical;
+    if (auto it = j >= 0 ? shared_runs.find(key) : shared_runs.end(); it != shared_runs.end()) {
+      canonical = it->second;  // the neighbour resampled this run already: the same points
+    } else {
+      std::vector<uint8_t> keep(len + 1, tolerance > 0 ? 0 : 1);
+      keep[0] = keep[len] = 1;
+      if (tolerance > 0) Simplify(run, 0, len, tolerance, keep);
+      double h = edge_length[curve.primitive];
+      for (int i : shared) h = std::min(h, edge_length[i]);
+      for (size_t k = 0; k < len;) {
+        size_t next = k + 1;
+        while (!keep[next]) ++next;
+        const Vector3d &lo = run[k], &hi = run[next];
+        const int pieces = std::max(1, static_cast<int>(std::ceil((hi - lo).norm() / h - 1e-9)));
+        for (int m = 0; m < pieces; ++m) {
+          canonical.push_back(m == 0 ? lo : lo + (hi - lo) * (static_cast<double>(m) / pieces));
+        }
+        k = next;
       }
-      s += len;
+      canonical.push_back(run.back());
+      if (j >= 0) shared_runs.emplace(key, canonical);
     }
-  } else {
-    std::fill(keep.begin(), keep.end(), 1);
-  }
-  std::vector<size_t> kept;
-  for (size_t s = 0; s < n; ++s) {
-    if (keep[(start + s) % n]) kept.push_back((start + s) % n);
-  }
-  for (size_t k = 0; k < kept.size(); ++k) {
-    const size_t a = kept[k], b = kept[(k + 1) % kept.size()];
-    // The edge is shared when both ends lie on a common neighbour (and, for a thinned run, so
-    // did every point in between: runs never cross an anchor).
-    const std::vector<int> shared = shared_with(a, b);
-    double h = edge_length[curve.primitive];
-    for (int j : shared) h = std::min(h, edge_length[j]);
-    const Vector3d& lo = Less(p[a], p[b]) ? p[a] : p[b];
-    const Vector3d& hi = Less(p[a], p[b]) ? p[b] : p[a];
-    const int pieces = std::max(1, static_cast<int>(std::ceil((hi - lo).norm() / h - 1e-9)));
-    out.points.push_back(p[a]);
-    out.free_edge.push_back(shared.empty());
-    for (int m = 1; m < pieces; ++m) {
-      const int i = Less(p[a], p[b]) ? m : pieces - m;
-      out.points.push_back(lo + (hi - lo) * (static_cast<double>(i) / pieces));
-      out.free_edge.push_back(shared.empty());
+    if (reversed) std::reverse(canonical.begin(), canonical.end());
+    for (size_t k = 0; k + 1 < canonical.size(); ++k) {
+      out.points.push_back(canonical[k]);
+      out.free_edge.push_back(j < 0);
     }
+    s += len;
   }
   return out;
 }
@@ -548,8 +561,10 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
 
   // Boundaries, and the free edges among them (by exact position, welded below).
   std::vector<std::vector<Boundary>> boundaries(shapes);
+  SharedRuns shared_runs;
   for (const optimize::Curve& c : curves.curves) {
-    Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance);
+    Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance,
+                          shared_runs);
     if (b.points.size() >= 3) boundaries[c.primitive].push_back(std::move(b));
   }
 
