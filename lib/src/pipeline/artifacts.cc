@@ -2,10 +2,17 @@
 
 #include <filesystem>
 #include <span>
+#include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "nlohmann/json.hpp"
+#include "primesh/core/absl_compat.h"
 #include "primesh/export/curves_json.h"
 #include "primesh/export/estimates_ply.h"
+#include "primesh/export/mesh_glb.h"
+#include "primesh/export/mesh_obj.h"
+#include "primesh/export/mesh_ply.h"
 #include "primesh/export/primitives_json.h"
 #include "primesh/io/write_file.h"
 
@@ -82,14 +89,78 @@ Json OptimizeOptionsJson(const optimize::OptimizeOptions& o) {
           {"relabel_every", o.relabel_every}};
 }
 
+Json MeshOptionsJson(const mesh::MeshOptions& o) {
+  return {{"min_angle_degrees", o.min_angle_degrees},
+          {"max_edge_fraction", o.max_edge_fraction},
+          {"chordal_tolerance_fraction", o.chordal_tolerance_fraction},
+          {"curve_simplify_factor", o.curve_simplify_factor},
+          {"max_vertices_per_region", o.max_vertices_per_region},
+          {"planes", o.planes},
+          {"spheres", o.spheres},
+          {"cylinders", o.cylinders},
+          {"cones", o.cones},
+          {"tori", o.tori}};
+}
+
+Json MeshChecksJson(const mesh::MeshChecks& c) {
+  return {{"boundary_edges", c.boundary_edges},
+          {"non_manifold_edges", c.non_manifold_edges},
+          {"non_manifold_vertices", c.non_manifold_vertices},
+          {"degenerate_faces", c.degenerate_faces},
+          {"self_intersections", c.self_intersections},
+          {"inconsistent_edges", c.inconsistent_edges},
+          {"crack_edges", c.crack_edges},
+          {"components", c.components},
+          {"edge_manifold", c.edge_manifold},
+          {"vertex_manifold", c.vertex_manifold},
+          {"consistently_oriented", c.consistently_oriented},
+          {"closed", c.closed},
+          {"watertight", c.watertight},
+          {"self_intersection_checked", c.self_intersection_checked}};
+}
+
+// The mesh files WriteArtifacts writes for `outputs`, in writing order.
+std::vector<std::string_view> MeshFiles(const mesh::MeshResult& m, const MeshOutputs& outputs) {
+  std::vector<std::string_view> files;
+  if (m.mesh.faces.empty()) return files;
+  if (outputs.ply) files.push_back(kMeshPlyFile);
+  if (outputs.drc) files.push_back(kMeshDrcFile);
+  if (outputs.glb) files.push_back(kMeshGlbFile);
+  if (outputs.obj) files.push_back(kMeshObjFile);
+  return files;
+}
+
 std::string InDir(const std::string& dir, std::string_view file) {
   return (std::filesystem::path(dir) / file).string();
 }
 
 }  // namespace
 
+absl::StatusOr<MeshOutputs> ParseMeshFormats(std::string_view list) {
+  MeshOutputs outputs;
+  outputs.ply = outputs.drc = outputs.glb = outputs.obj = false;
+  for (absl::string_view value : absl::StrSplit(Absl(list), ',')) {
+    if (value == "ply") {
+      outputs.ply = true;
+    } else if (value == "drc") {
+      outputs.drc = true;
+    } else if (value == "glb") {
+      outputs.glb = true;
+    } else if (value == "obj") {
+      outputs.obj = true;
+    } else {
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown mesh format '", value, "' (expected ply, drc, glb or obj)"));
+    }
+  }
+  return outputs;
+}
+
 std::string ReportJson(const ReportInput& input, const ReconstructOptions& options, int threads,
-                       const Reconstruction& r) {
+                       const Reconstruction& r, const MeshOutputs& outputs) {
+  const mesh::MeshResult& m = r.mesh;
+  Json files = Json::array();
+  for (std::string_view f : MeshFiles(m, outputs)) files.push_back(f);
   Json timings = Json::object();
   for (const StageTiming& t : r.timings) timings[t.stage] = t.seconds;
   timings["total"] = r.total_seconds;
@@ -116,17 +187,31 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"energy_initial", r.curves.energy.empty() ? 0.0 : r.curves.energy.front()},
         {"energy_final", r.curves.energy.empty() ? 0.0 : r.curves.energy.back()},
         {"shared_points", r.curves.shared_points}}},
+      {"mesh",
+       {{"vertices", m.mesh.vertices.size()},
+        {"triangles", m.mesh.faces.size()},
+        {"regions", m.regions},
+        {"skipped_regions", m.skipped_regions},
+        {"coarsened_regions", m.coarsened_regions},
+        {"warnings", m.warnings},
+        {"chordal_tolerance", m.chordal_tolerance},
+        {"max_edge", m.max_edge},
+        {"checks", MeshChecksJson(m.checks)},
+        {"position_bits", outputs.draco.position_bits},
+        {"files", std::move(files)}}},
       {"options",
        {{"estimate", EstimateOptionsJson(options.estimate)},
         {"detect", DetectOptionsJson(options.detect)},
         {"boundary", BoundaryOptionsJson(options.boundary)},
-        {"optimize", OptimizeOptionsJson(options.optimize)}}}};
+        {"optimize", OptimizeOptionsJson(options.optimize)},
+        {"mesh", MeshOptionsJson(options.mesh)}}}};
   return report.dump(2) + "\n";
 }
 
 absl::Status WriteArtifacts(const std::string& dir, const ReportInput& input,
                             const ReconstructOptions& options, int threads,
-                            const cloud::PointCloud& cloud, const Reconstruction& r) {
+                            const cloud::PointCloud& cloud, const Reconstruction& r,
+                            const MeshOutputs& outputs) {
   if (absl::Status s = exporter::WriteEstimatesPly(
           InDir(dir, kLabelsFile), cloud, r.estimates,
           {{"primitive", std::span<const int32_t>(r.detection.labels)}});
@@ -142,7 +227,22 @@ absl::Status WriteArtifacts(const std::string& dir, const ReportInput& input,
       !s.ok()) {
     return s;
   }
-  return io::WriteFileAtomically(InDir(dir, kReportFile), ReportJson(input, options, threads, r));
+  for (std::string_view f : MeshFiles(r.mesh, outputs)) {
+    const std::string path = InDir(dir, f);
+    absl::Status s;
+    if (f == kMeshPlyFile) {
+      s = exporter::WriteMeshPly(path, r.mesh.mesh);
+    } else if (f == kMeshDrcFile) {
+      s = exporter::WriteMeshDrc(path, r.mesh.mesh, outputs.draco);
+    } else if (f == kMeshGlbFile) {
+      s = exporter::WriteMeshGlb(path, r.mesh.mesh, outputs.draco);
+    } else {
+      s = exporter::WriteMeshObj(path, r.mesh.mesh);
+    }
+    if (!s.ok()) return absl::Status(s.code(), absl::StrCat(Absl(f), ": ", s.message()));
+  }
+  return io::WriteFileAtomically(InDir(dir, kReportFile),
+                                 ReportJson(input, options, threads, r, outputs));
 }
 
 }  // namespace primesh::pipeline

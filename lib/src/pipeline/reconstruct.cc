@@ -18,9 +18,10 @@ struct StageWeight {
 
 // Shares of the run time on the bundled room scan (112k points: estimate 0.7 s, detect 2–20 s
 // depending on how much clutter it has to rule out) and on the generated 600k room (2.7 s and
-// 1.9 s): detection takes about as long as estimation or longer.
-constexpr std::array<StageWeight, 4> kStageWeights = {
-    {{"estimate", 0.35}, {"detect", 0.55}, {"boundary", 0.05}, {"optimize", 0.05}}};
+// 1.9 s): detection takes about as long as estimation or longer; the mesh is built from the
+// curves alone and takes a fraction of a second.
+constexpr std::array<StageWeight, 5> kStageWeights = {
+    {{"estimate", 0.35}, {"detect", 0.52}, {"boundary", 0.05}, {"optimize", 0.05}, {"mesh", 0.03}}};
 
 absl::Status InStage(std::string_view stage, const absl::Status& status) {
   if (status.ok() || absl::IsCancelled(status) || absl::IsDeadlineExceeded(status)) return status;
@@ -48,6 +49,7 @@ absl::Status ReconstructOptions::Validate() const {
   if (absl::Status s = detect.Validate(); !s.ok()) return InStage("detect", s);
   if (absl::Status s = boundary.Validate(); !s.ok()) return InStage("boundary", s);
   if (absl::Status s = optimize.Validate(); !s.ok()) return InStage("optimize", s);
+  if (absl::Status s = mesh.Validate(); !s.ok()) return InStage("mesh", s);
   return absl::OkStatus();
 }
 
@@ -86,6 +88,12 @@ absl::StatusOr<Reconstruction> Reconstruct(const cloud::PointCloud& cloud,
   if (!curves.ok()) return InStage("optimize", curves.status());
   result.curves = *std::move(curves);
   clock.Finish("optimize");
+
+  absl::StatusOr<mesh::MeshResult> mesh =
+      mesh::BuildMesh(result.detection, result.curves, options.mesh, cloud.viewpoint, context);
+  if (!mesh.ok()) return InStage("mesh", mesh.status());
+  result.mesh = *std::move(mesh);
+  clock.Finish("mesh");
 
   result.total_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -37,25 +37,44 @@ TEST(ReconstructTest, RunsEveryStageAndWritesTheArtifacts) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->detection.primitives.size(), 6u);
   EXPECT_EQ(r->curves.curves.size(), 6u) << "one outer loop per face";
-  ASSERT_EQ(r->timings.size(), 4u);
-  const std::vector<std::string> order = {"estimate", "detect", "boundary", "optimize"};
+  ASSERT_EQ(r->timings.size(), 5u);
+  const std::vector<std::string> order = {"estimate", "detect", "boundary", "optimize", "mesh"};
   for (size_t s = 0; s < order.size(); ++s) EXPECT_EQ(r->timings[s].stage, order[s]);
   EXPECT_EQ(stages, order);
 
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "reconstruct";
   std::filesystem::create_directories(dir);
-  ASSERT_TRUE(
-      WriteArtifacts(
-          dir.string(),
-          {.file = "box", .format = "ply", .encoding = "ascii", .points = box.size(), .dropped = 0},
-          ReconstructOptions{}, 2, box.cloud, *r)
-          .ok());
-  for (std::string_view f : {kLabelsFile, kPrimitivesFile, kCurvesFile, kReportFile}) {
+  const absl::Status written = WriteArtifacts(
+      dir.string(),
+      {.file = "box", .format = "ply", .encoding = "ascii", .points = box.size(), .dropped = 0},
+      ReconstructOptions{}, 2, box.cloud, *r);
+  ASSERT_TRUE(written.ok()) << written;
+  for (std::string_view f : {kLabelsFile, kPrimitivesFile, kCurvesFile, kReportFile, kMeshPlyFile,
+                             kMeshDrcFile, kMeshGlbFile}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   }
+  EXPECT_FALSE(std::filesystem::exists(dir / kMeshObjFile)) << "obj only when asked for";
   std::ifstream report(dir / kReportFile);
   const nlohmann::json j = nlohmann::json::parse(report);
   EXPECT_EQ(j["curves"], 6);
+  ASSERT_GT(r->mesh.mesh.faces.size(), 0u);
+  EXPECT_EQ(j["mesh"]["triangles"], r->mesh.mesh.faces.size());
+  EXPECT_EQ(j["mesh"]["vertices"], r->mesh.mesh.vertices.size());
+  EXPECT_EQ(j["mesh"]["regions"], 6);
+  EXPECT_TRUE(j["mesh"]["checks"].contains("watertight"));
+  EXPECT_TRUE(j["mesh"]["checks"].contains("crack_edges"));
+  EXPECT_EQ(j["mesh"]["files"], nlohmann::json({"mesh.ply", "mesh.drc", "mesh.glb"}));
+  EXPECT_TRUE(j["options"].contains("mesh"));
+
+  const std::filesystem::path obj_dir = dir / "obj";
+  std::filesystem::create_directories(obj_dir);
+  absl::StatusOr<MeshOutputs> obj_only = ParseMeshFormats("obj");
+  ASSERT_TRUE(obj_only.ok());
+  ASSERT_TRUE(WriteArtifacts(obj_dir.string(), ReportInput{}, ReconstructOptions{}, 2, box.cloud,
+                             *r, *obj_only)
+                  .ok());
+  EXPECT_TRUE(std::filesystem::exists(obj_dir / kMeshObjFile));
+  EXPECT_FALSE(std::filesystem::exists(obj_dir / kMeshPlyFile));
   EXPECT_GT(j["timings_s"]["total"].get<double>(), 0.0);
 }
 
@@ -68,6 +87,25 @@ TEST(ReconstructTest, BadOptionsNameTheirStage) {
   EXPECT_NE(r.status().message().find("boundary: sectors"), std::string::npos) << r.status();
 }
 
+TEST(ReconstructTest, BadMeshOptionsNameTheMeshStage) {
+  ReconstructOptions options;
+  options.mesh.min_angle_degrees = 45;
+  EXPECT_NE(options.Validate().message().find("mesh: min_angle_degrees"), std::string::npos)
+      << options.Validate();
+}
+
+TEST(ReconstructTest, ParsesMeshFormats) {
+  absl::StatusOr<MeshOutputs> f = ParseMeshFormats("glb,obj,glb");
+  ASSERT_TRUE(f.ok());
+  EXPECT_TRUE(f->glb && f->obj);
+  EXPECT_FALSE(f->ply || f->drc);
+  const absl::Status bad = ParseMeshFormats("ply,stl").status();
+  EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.message().find("'stl'"), std::string::npos) << bad;
+  EXPECT_FALSE(ParseMeshFormats("").ok());
+  EXPECT_FALSE(ParseMeshFormats("ply,").ok());
+}
+
 TEST(ReconstructTest, EmptyCloudIsInvalid) {
   RunContext context;
   EXPECT_EQ(Reconstruct(cloud::PointCloud{}, ReconstructOptions{}, context).status().code(),
@@ -76,7 +114,8 @@ TEST(ReconstructTest, EmptyCloudIsInvalid) {
 
 TEST(ReconstructTest, OverallFractionRunsFromZeroToOne) {
   EXPECT_DOUBLE_EQ(OverallFraction("estimate", 0.0), 0.0);
-  EXPECT_DOUBLE_EQ(OverallFraction("optimize", 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(OverallFraction("mesh", 1.0), 1.0);
+  EXPECT_LT(OverallFraction("optimize", 1.0), OverallFraction("mesh", 0.5));
   EXPECT_LT(OverallFraction("estimate", 1.0), OverallFraction("detect", 0.5));
   EXPECT_DOUBLE_EQ(OverallFraction("unknown", 0.5), 0.0);
 }

@@ -1,6 +1,6 @@
-// The whole method, one call: estimation (§2.1), detection (§2.2), boundary curves (§2.3) and
-// their optimisation (§2.4); the mesh (§2.5) follows when its module lands. The CLI and the
-// server call only this module.
+// The whole method, one call: estimation (§2.1), detection (§2.2), boundary curves (§2.3), their
+// optimisation (§2.4) and the stitched mesh (§2.5, oriented towards the cloud's viewpoint when it
+// has one). The CLI and the server call only this module.
 //
 //   primesh::pipeline::ReconstructOptions options;
 //   options.seed = 7;
@@ -24,6 +24,7 @@
 #include "primesh/core/run_context.h"
 #include "primesh/detect/efficient_ransac.h"
 #include "primesh/estimate/estimate.h"
+#include "primesh/mesh/mesh.h"
 #include "primesh/optimize/optimize.h"
 
 namespace primesh::pipeline {
@@ -36,6 +37,7 @@ struct ReconstructOptions {
   detect::DetectOptions detect;
   boundary::BoundaryOptions boundary;
   optimize::OptimizeOptions optimize;
+  mesh::MeshOptions mesh;
 
   // The first invalid stage option, its message prefixed with the stage ("detect: …").
   absl::Status Validate() const;
@@ -51,6 +53,7 @@ struct Reconstruction {
   detect::Detection detection;
   boundary::BoundaryCurves loops;    // §2.3's raw loops
   optimize::OptimizedCurves curves;  // §2.4's curves, one per loop
+  mesh::MeshResult mesh;             // §2.5's mesh and its checks
   std::vector<StageTiming> timings;  // in run order
   double total_seconds = 0.0;
 };
