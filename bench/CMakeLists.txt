@@ -16,18 +16,14 @@ target_link_libraries(primesh_bench_scene_runs PUBLIC primesh::detect primesh::e
 add_executable(scenes_bench scenes_bench.cc)
 target_link_libraries(scenes_bench PRIVATE primesh_bench_scene_runs)
 
-# Optional: CGAL's Efficient RANSAC on the same scenes, for comparison only (Debian libcgal-dev,
-# header-only; see scripts/setup's optional bench list). primesh never links CGAL.
-find_package(CGAL QUIET)
-if(CGAL_FOUND)
-  include(CGAL_TBB_support OPTIONAL)
-  add_executable(cgal_ransac_bench cgal_ransac_bench.cc)
-  target_link_libraries(cgal_ransac_bench PRIVATE primesh_bench_scene_runs CGAL::CGAL)
-  if(TARGET CGAL::TBB_support)
-    target_link_libraries(cgal_ransac_bench PRIVATE CGAL::TBB_support)
-  endif()
-else()
-  message(STATUS "CGAL not found: cgal_ransac_bench is not built (apt-get install libcgal-dev)")
+# CGAL's Efficient RANSAC on the same scenes, for comparison only. CGAL itself (Debian
+# libcgal-dev, header-only, GPL-3.0-or-later) is a required dependency now: the mesh module's
+# triangulation (lib/src/mesh/triangulate.cc) uses it; primesh's detection never does.
+include(CGAL_TBB_support OPTIONAL)
+add_executable(cgal_ransac_bench cgal_ransac_bench.cc)
+target_link_libraries(cgal_ransac_bench PRIVATE primesh_bench_scene_runs CGAL::CGAL)
+if(TARGET CGAL::TBB_support)
+  target_link_libraries(cgal_ransac_bench PRIVATE CGAL::TBB_support)
 endif()
 
 # Boundary curves through the pipeline on parts with known edges (a plain program).
