@@ -16,12 +16,13 @@ struct StageWeight {
   double weight;
 };
 
-// Shares of the run time on the bundled room scan (112k points: estimate 0.7 s, detect 2–20 s
-// depending on how much clutter it has to rule out) and on the generated 600k room (2.7 s and
-// 1.9 s): detection takes about as long as estimation or longer; the mesh is built from the
-// curves alone and takes a fraction of a second.
+// Shares of the run time, measured (2 threads): the bundled room scan (112k points) spends
+// 0.75 s estimating, 11–23 s detecting, 0.4 s on boundaries, 0.1 s optimising and 0.005 s
+// meshing; the generated 600k room 2.7 s / 1.9 s / –; a 60k-point box at 2 % noise 5 s / 13 s /
+// 3 s / 0.02 s / 0.01 s. Detection dominates; the boundary step is a few per cent, the mesh
+// (built from the curves alone) about one.
 constexpr std::array<StageWeight, 5> kStageWeights = {
-    {{"estimate", 0.35}, {"detect", 0.52}, {"boundary", 0.05}, {"optimize", 0.05}, {"mesh", 0.03}}};
+    {{"estimate", 0.25}, {"detect", 0.66}, {"boundary", 0.06}, {"optimize", 0.02}, {"mesh", 0.01}}};
 
 absl::Status InStage(std::string_view stage, const absl::Status& status) {
   if (status.ok() || absl::IsCancelled(status) || absl::IsDeadlineExceeded(status)) return status;
