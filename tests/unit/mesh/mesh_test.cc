@@ -93,10 +93,9 @@ TEST_P(BoxTest, ClosedWatertightManifoldAndOutward) {
   }
 }
 
-// Disabled: not yet met. Where §2.4 leaves the two sides of a shared edge with slightly different
-// point sequences (a neighbour's copy inserted out of order next to a corner), the runs are
-// resampled differently and about 40 edges stay open along the box's edges.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Noise, BoxTest, ::testing::Values(0.005, 0.02));
+// Passes since §2.4 merges each pair of matching intersection runs into one sequence held by both
+// sides of the edge (before, about 40 edges stayed open along the box's edges).
+INSTANTIATE_TEST_SUITE_P(Noise, BoxTest, ::testing::Values(0.005, 0.02));
 
 TEST(MeshTest, CylinderOnAPlaneHasNoCracksAtItsFoot) {
   const Truth t = boundary_test::Prepare(
