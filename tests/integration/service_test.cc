@@ -81,12 +81,9 @@ TEST_F(ServiceTest, FullFlowProducesTheArtifactsOfReconstruct) {
   }
   EXPECT_TRUE(kinds.contains(v1::LABELS) && kinds.contains(v1::PRIMITIVES) &&
               kinds.contains(v1::REPORT) && kinds.contains(v1::CURVES));
-
-  // Kinds this version does not write are NOT_FOUND, saying so.
-  std::string none;
-  grpc::Status missing = ReadWholeArtifact(*stub_, job.name(), v1::MESH_DRACO, none);
-  EXPECT_EQ(missing.error_code(), grpc::StatusCode::NOT_FOUND);
-  EXPECT_THAT(missing.error_message(), HasSubstr("not produced by this server version"));
+  // The mesh in the default formats of `reconstruct`: Draco, GLB and PLY.
+  EXPECT_TRUE(kinds.contains(v1::MESH_DRACO) && kinds.contains(v1::MESH_GLB) &&
+              kinds.contains(v1::MESH_PLY));
 
   v1::GetJobResultRequest result_request;
   result_request.set_name(job.name());

@@ -17,11 +17,12 @@ struct StageWeight {
 };
 
 // Shares of the run time, measured (2 threads): the bundled room scan (112k points) spends
-// 0.75 s estimating, 11–23 s detecting, 0.4 s on boundaries and 0.1 s optimising; the generated
-// 600k room 2.7 s / 1.9 s / –; a 60k-point box at 2 % noise 5 s / 13 s / 3 s / 0.02 s. Detection
-// dominates; the boundary step is a few per cent.
-constexpr std::array<StageWeight, 4> kStageWeights = {
-    {{"estimate", 0.25}, {"detect", 0.67}, {"boundary", 0.06}, {"optimize", 0.02}}};
+// 0.75 s estimating, 11–23 s detecting, 0.4 s on boundaries, 0.1 s optimising and 0.005 s
+// meshing; the generated 600k room 2.7 s / 1.9 s / –; a 60k-point box at 2 % noise 5 s / 13 s /
+// 3 s / 0.02 s / 0.01 s. Detection dominates; the boundary step is a few per cent, the mesh
+// (built from the curves alone) about one.
+constexpr std::array<StageWeight, 5> kStageWeights = {
+    {{"estimate", 0.25}, {"detect", 0.66}, {"boundary", 0.06}, {"optimize", 0.02}, {"mesh", 0.01}}};
 
 absl::Status InStage(std::string_view stage, const absl::Status& status) {
   if (status.ok() || absl::IsCancelled(status) || absl::IsDeadlineExceeded(status)) return status;
@@ -49,6 +50,7 @@ absl::Status ReconstructOptions::Validate() const {
   if (absl::Status s = detect.Validate(); !s.ok()) return InStage("detect", s);
   if (absl::Status s = boundary.Validate(); !s.ok()) return InStage("boundary", s);
   if (absl::Status s = optimize.Validate(); !s.ok()) return InStage("optimize", s);
+  if (absl::Status s = mesh.Validate(); !s.ok()) return InStage("mesh", s);
   return absl::OkStatus();
 }
 
@@ -87,6 +89,12 @@ absl::StatusOr<Reconstruction> Reconstruct(const cloud::PointCloud& cloud,
   if (!curves.ok()) return InStage("optimize", curves.status());
   result.curves = *std::move(curves);
   clock.Finish("optimize");
+
+  absl::StatusOr<mesh::MeshResult> mesh =
+      mesh::BuildMesh(result.detection, result.curves, options.mesh, cloud.viewpoint, context);
+  if (!mesh.ok()) return InStage("mesh", mesh.status());
+  result.mesh = *std::move(mesh);
+  clock.Finish("mesh");
 
   result.total_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
