@@ -3,8 +3,8 @@
 protoc and grpc_python_plugin generated from proto/primesh/v1. Starts primesh-server on
 127.0.0.1 port 0 with a temporary data dir and runs the whole flow: resumable upload with
 crc32c per chunk, CreateJob, WatchJob, ReadArtifact with sha256 checks, the inline result, the
-health service and server reflection, and a bad request. Once the server writes meshes, mesh.drc
-is decoded with Debian's draco_decoder; until then MESH_DRACO must be NOT_FOUND."""
+health service and server reflection, and a bad request; mesh.drc is decoded with Debian's
+draco_decoder."""
 
 import argparse
 import hashlib
@@ -140,28 +140,22 @@ class ServiceFromPython(unittest.TestCase):
                 blob += chunk.data
             self.assertEqual(len(blob), artifact.size_bytes)
             self.assertEqual(hashlib.sha256(blob).hexdigest(), artifact.sha256)
-        self.assertTrue({res.LABELS, res.PRIMITIVES, res.REPORT, res.CURVES} <= kinds)
-        if res.MESH_DRACO in kinds:
-            # Decoded by Debian's draco_decoder: the mesh is readable outside our code.
-            drc = os.path.join(self.dir, "mesh.drc")
-            with open(drc, "wb") as f:
-                for chunk in self.stub.ReadArtifact(
-                        pb.ReadArtifactRequest(job=job.name, kind=res.MESH_DRACO), timeout=30):
-                    f.write(chunk.data)
-            ply = os.path.join(self.dir, "decoded.ply")
-            decoder = shutil.which("draco_decoder")
-            self.assertIsNotNone(decoder, "draco_decoder (Debian package draco) is missing")
-            subprocess.run([decoder, "-i", drc, "-o", ply], check=True, timeout=60,
-                           stdout=subprocess.DEVNULL)
-            with open(ply, "rb") as f:
-                header = f.read(1024)
-            self.assertIn(b"element face", header)
-        else:  # this server version writes no mesh yet
-            with self.assertRaises(grpc.RpcError) as e:
-                list(self.stub.ReadArtifact(
-                    pb.ReadArtifactRequest(job=job.name, kind=res.MESH_DRACO), timeout=10))
-            self.assertEqual(e.exception.code(), grpc.StatusCode.NOT_FOUND)
-            self.assertIn("not produced by this server version", e.exception.details())
+        self.assertTrue({res.LABELS, res.PRIMITIVES, res.REPORT, res.CURVES, res.MESH_DRACO,
+                         res.MESH_GLB, res.MESH_PLY} <= kinds)
+        # Decoded by Debian's draco_decoder: the mesh is readable outside our code.
+        drc = os.path.join(self.dir, "mesh.drc")
+        with open(drc, "wb") as f:
+            for chunk in self.stub.ReadArtifact(
+                    pb.ReadArtifactRequest(job=job.name, kind=res.MESH_DRACO), timeout=30):
+                f.write(chunk.data)
+        ply = os.path.join(self.dir, "decoded.ply")
+        decoder = shutil.which("draco_decoder")
+        self.assertIsNotNone(decoder, "draco_decoder (Debian package draco) is missing")
+        subprocess.run([decoder, "-i", drc, "-o", ply], check=True, timeout=60,
+                       stdout=subprocess.DEVNULL)
+        with open(ply, "rb") as f:
+            header = f.read(1024)
+        self.assertIn(b"element face", header)
         result = self.stub.GetJobResult(pb.GetJobResultRequest(name=job.name), timeout=10)
         self.assertEqual(result.summary.points, 3000)
         curves = result.curves
