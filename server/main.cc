@@ -3,22 +3,25 @@
 #include <signal.h>
 
 #include <cstdio>
-#include <fstream>
-#include <sstream>
+#include <string_view>
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/ascii.h"
+#include "primesh/io/read.h"
 #include "server/log.h"
 #include "server/server.h"
 
 namespace {
 
-bool ReadFile(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream s;
-  s << in.rdbuf();
-  out = s.str();
+// The file's bytes into `out`, or false after saying why under the flag's name.
+bool ReadFlagFile(std::string_view flag, const std::string& path, std::string& out) {
+  absl::StatusOr<std::string> bytes = primesh::io::ReadFile(path);
+  if (!bytes.ok()) {
+    std::fprintf(stderr, "primesh-server: %.*s: %s\n", static_cast<int>(flag.size()), flag.data(),
+                 std::string(bytes.status().message()).c_str());
+    return false;
+  }
+  out = *std::move(bytes);
   return true;
 }
 
@@ -77,25 +80,15 @@ int main(int argc, char** argv) {
   options.jobs.test_job_delay = absl::Milliseconds(test_delay_ms);
   options.jobs.job_timeout = absl::Seconds(job_timeout_s);
   if (!token_file.empty()) {
-    if (!ReadFile(token_file, options.auth_token)) {
-      std::fprintf(stderr, "primesh-server: --auth-token-file %s: cannot read\n",
-                   token_file.c_str());
-      return 2;
-    }
+    if (!ReadFlagFile("--auth-token-file", token_file, options.auth_token)) return 2;
     absl::StripAsciiWhitespace(&options.auth_token);
     if (options.auth_token.empty()) {
       std::fprintf(stderr, "primesh-server: --auth-token-file %s: empty\n", token_file.c_str());
       return 2;
     }
   }
-  if (!tls_cert.empty() && !ReadFile(tls_cert, options.tls_cert_pem)) {
-    std::fprintf(stderr, "primesh-server: --tls-cert %s: cannot read\n", tls_cert.c_str());
-    return 2;
-  }
-  if (!tls_key.empty() && !ReadFile(tls_key, options.tls_key_pem)) {
-    std::fprintf(stderr, "primesh-server: --tls-key %s: cannot read\n", tls_key.c_str());
-    return 2;
-  }
+  if (!tls_cert.empty() && !ReadFlagFile("--tls-cert", tls_cert, options.tls_cert_pem)) return 2;
+  if (!tls_key.empty() && !ReadFlagFile("--tls-key", tls_key, options.tls_key_pem)) return 2;
 
   // SIGTERM and SIGINT are taken by sigwait below, in every thread the server starts.
   sigset_t signals;

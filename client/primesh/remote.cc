@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "absl/strings/ascii.h"
@@ -13,6 +13,7 @@
 #include "exit_codes.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
+#include "primesh/io/read.h"
 #include "progress.h"
 #include "server/crc32c.h"
 #include "server/sha256.h"
@@ -20,12 +21,15 @@
 namespace primesh::cli {
 namespace {
 
-bool ReadWholeFile(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream s;
-  s << in.rdbuf();
-  out = s.str();
+// The file's bytes into `out`, or false after saying why under the flag's name.
+bool ReadFlagFile(std::string_view flag, const std::string& path, std::string& out) {
+  absl::StatusOr<std::string> bytes = io::ReadFile(path);
+  if (!bytes.ok()) {
+    std::fprintf(stderr, "primesh: %.*s: %s\n", static_cast<int>(flag.size()), flag.data(),
+                 std::string(bytes.status().message()).c_str());
+    return false;
+  }
+  out = *std::move(bytes);
   return true;
 }
 
@@ -41,8 +45,7 @@ std::optional<Remote> Remote::Connect(const RemoteArgs& args, int& exit_code) {
   Remote remote;
   remote.server_ = args.server;
   if (!args.token_file.empty()) {
-    if (!ReadWholeFile(args.token_file, remote.token_)) {
-      std::fprintf(stderr, "primesh: --token-file %s: cannot read\n", args.token_file.c_str());
+    if (!ReadFlagFile("--token-file", args.token_file, remote.token_)) {
       exit_code = kExitUsage;
       return std::nullopt;
     }
@@ -51,8 +54,7 @@ std::optional<Remote> Remote::Connect(const RemoteArgs& args, int& exit_code) {
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!args.tls_ca.empty()) {
     grpc::SslCredentialsOptions ssl;
-    if (!ReadWholeFile(args.tls_ca, ssl.pem_root_certs)) {
-      std::fprintf(stderr, "primesh: --tls-ca %s: cannot read\n", args.tls_ca.c_str());
+    if (!ReadFlagFile("--tls-ca", args.tls_ca, ssl.pem_root_certs)) {
       exit_code = kExitUsage;
       return std::nullopt;
     }

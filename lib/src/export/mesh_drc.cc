@@ -12,6 +12,7 @@
 #include "draco/core/encoder_buffer.h"
 #include "draco/mesh/mesh.h"
 #include "draco/metadata/geometry_metadata.h"
+#include "draco_bytes.h"
 #include "primesh/export/mesh_check.h"
 #include "primesh/io/write_file.h"
 
@@ -108,11 +109,7 @@ absl::StatusOr<std::string> MeshDrc(const mesh::TriangleMesh& mesh, const DracoO
   const int speed = 10 - options.compression_level;
   encoder.SetSpeedOptions(speed, speed);
   draco::EncoderBuffer buffer;
-  const draco::Status status = encoder.EncodeMeshToBuffer(*draco_mesh, &buffer);
-  if (!status.ok()) {
-    return absl::InternalError(absl::StrCat("Draco: ", status.error_msg_string()));
-  }
-  return std::string(buffer.data(), buffer.size());
+  return internal::DracoBytes(encoder.EncodeMeshToBuffer(*draco_mesh, &buffer), buffer, "Draco");
 }
 
 absl::Status WriteMeshDrc(const std::string& path, const mesh::TriangleMesh& mesh,

@@ -17,6 +17,7 @@
 #include "draco/scene/mesh_group.h"
 #include "draco/scene/scene.h"
 #include "draco/scene/scene_node.h"
+#include "draco_bytes.h"
 #include "primesh/export/mesh_check.h"
 #include "primesh/io/write_file.h"
 
@@ -147,11 +148,7 @@ absl::StatusOr<std::string> MeshGlb(const mesh::TriangleMesh& mesh, const DracoO
 
   draco::GltfEncoder encoder;
   draco::EncoderBuffer buffer;
-  const draco::Status status = encoder.EncodeToBuffer(scene, &buffer);
-  if (!status.ok()) {
-    return absl::InternalError(absl::StrCat("Draco glTF encoder: ", status.error_msg_string()));
-  }
-  return std::string(buffer.data(), buffer.size());
+  return internal::DracoBytes(encoder.EncodeToBuffer(scene, &buffer), buffer, "Draco glTF encoder");
 }
 
 absl::Status WriteMeshGlb(const std::string& path, const mesh::TriangleMesh& mesh,

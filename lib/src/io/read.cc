@@ -152,6 +152,12 @@ absl::StatusOr<ReadResult> ParsePointCloud(std::string_view bytes, std::string_v
   return result;
 }
 
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  absl::StatusOr<MappedFile> file = MappedFile::Open(path);
+  if (!file.ok()) return WithContext(file.status(), path);
+  return std::string(file->bytes());
+}
+
 absl::StatusOr<ReadResult> ReadPointCloud(const std::string& path, const ReadOptions& options) {
   absl::StatusOr<MappedFile> file = MappedFile::Open(path);
   if (!file.ok()) return WithContext(file.status(), path);

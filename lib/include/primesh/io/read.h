@@ -48,6 +48,9 @@ struct ReadResult {
   std::vector<std::string> attributes;
 };
 
+// The whole file at `path` as bytes (a token, a certificate); errors are prefixed with the path.
+absl::StatusOr<std::string> ReadFile(const std::string& path);
+
 // Reads the file at `path`. Errors are prefixed with the path.
 absl::StatusOr<ReadResult> ReadPointCloud(const std::string& path, const ReadOptions& options = {});
 
