@@ -104,23 +104,6 @@ Boundary Resample(const optimize::Curve& curve, const std::vector<double>& edge_
                                                                   : curve.adjacent[k]);
   }
   while (p.size() > 1 && p.front() == p.back()) p.pop_back(), adj.pop_back();
-  // A copy of a neighbour's point that §2.4 inserted on the wrong side of a corner (its shape is
-  // the corner's and the run's on the far side, not on its own side) goes back across the corner,
-  // so that the run matches the neighbour's.
-  for (size_t k = 0; p.size() >= 3 && k < p.size(); ++k) {
-    const size_t n = p.size(), prev = (k + n - 1) % n, next = (k + 1) % n;
-    if (adj[k].size() != 1) continue;
-    const int j = adj[k][0];
-    auto has = [&](size_t i) { return std::binary_search(adj[i].begin(), adj[i].end(), j); };
-    if (adj[prev].size() >= 2 && has(prev) && !has(next)) {
-      std::swap(p[k], p[prev]);
-      std::swap(adj[k], adj[prev]);
-    } else if (adj[next].size() >= 2 && has(next) && !has(prev)) {
-      std::swap(p[k], p[next]);
-      std::swap(adj[k], adj[next]);
-      ++k;
-    }
-  }
   Boundary out;
   out.primitive = curve.primitive;
   const size_t n = p.size();
