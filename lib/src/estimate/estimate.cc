@@ -1,6 +1,7 @@
 #include "primesh/estimate/estimate.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -9,6 +10,7 @@
 #include "primesh/cloud/spatial_order.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/status_macros.h"
+#include "tree_pyramid.h"
 
 namespace primesh::estimate {
 namespace {
@@ -25,17 +27,16 @@ constexpr size_t kGraphDegree = kNearEdges + kSpreadEdges;
 constexpr uint32_t kNoEdge = std::numeric_limits<uint32_t>::max();
 
 // Fits over more neighbours than this use an evenly strided subset of them: the covariance and
-// the height field are sums that a uniform subset estimates without bias, and a point floating
-// far from any surface would otherwise cost a fit over thousands of neighbours at every level.
+// the height field are sums that a uniform subset estimates without bias.
 constexpr size_t kMaxFitPoints = 256;
-// A level whose neighbourhood holds more points than this ends the iteration: a surface point
-// converges long before (its neighbourhood grows by growth² per level from a few dozen points),
-// so such a point floats in empty space or a volume of clutter; the bound keeps one such point
-// from costing a search through most of the cloud.
-constexpr size_t kMaxNeighborhood = 4096;
+// A query that would return more points than this is answered on a coarser level of the
+// TreePyramid, so that no search walks through thousands of points, however dense the cloud is
+// relative to the neighbourhood a point needs.
+constexpr size_t kMaxNeighborhood = 2048;
+// One fetch covers the next level too (growth 1.5), with room for its 1.5² times as many points.
+constexpr double kLookahead = 1.5;
+constexpr size_t kLookaheadLimit = 3 * kMaxNeighborhood;
 
-// The neighbours of one point, grown on demand: the list holds every point closer than
-// √covered_, in no particular order once it has been refetched by radius.
 // The vectors a Neighborhood works in, kept by the caller across points so that a chunk of
 // points allocates them once.
 struct NeighborhoodBuffers {
@@ -44,15 +45,20 @@ struct NeighborhoodBuffers {
   std::vector<float> distances;
 };
 
+// The neighbours of one point, grown on demand: the list holds every point of the current
+// pyramid level closer than √covered_, in no particular order once it has been refetched by
+// radius. Levels only get coarser as the radius grows.
 class Neighborhood {
  public:
   // Starts with one radius query of `guess` when that finds at least `initial` points (the point
   // included), else with the `initial` nearest neighbours; later levels fetch by radius. A guess
   // from the previous point in spatial order usually spares the k-NN query; it never changes a
   // result, since every query below returns all points within its radius.
-  Neighborhood(const cloud::KdTree& tree, const Eigen::Vector3f& center, size_t initial,
-               double guess, NeighborhoodBuffers& buffers)
-      : tree_(tree),
+  Neighborhood(const internal::TreePyramid& pyramid, const cloud::KdTree& tree,
+               const Eigen::Vector3f& center, size_t initial, double guess,
+               NeighborhoodBuffers& buffers)
+      : pyramid_(pyramid),
+        tree_(tree),
         center_(center),
         list_(buffers.list),
         selected_(buffers.selected),
@@ -68,6 +74,9 @@ class Neighborhood {
     covered_ = list_.size() < initial ? std::numeric_limits<float>::infinity()
                                       : list_.back().squared_distance;
   }
+
+  // The pyramid level the neighbours come from now.
+  int level() const { return level_; }
 
   // ε⁰: the distance to the k-th nearest other point (index k counting the point itself), or,
   // when the k + 1 nearest coincide with the point, to the nearest point elsewhere among them.
@@ -92,8 +101,7 @@ class Neighborhood {
   }
 
   // The neighbours strictly closer than r, at most kMaxFitPoints of them (evenly strided). Valid
-  // until the next call.
-  // Empty when the neighbourhood exceeds kMaxNeighborhood.
+  // until the next call. Empty when even the coarsest level holds too many.
   std::span<const Neighbor> Within(double r) {
     if (!Collect(r)) return {};
     if (selected_.size() > kMaxFitPoints) {
@@ -118,32 +126,50 @@ class Neighborhood {
   }
 
  private:
-  // Selects the neighbours closer than r; false when there are more than kMaxNeighborhood.
+  // Selects the neighbours closer than r; false when no level holds them within bounds. The
+  // level for r is the finest (from the current one on) with at most kMaxNeighborhood points
+  // within r: a function of r alone, whatever the earlier queries fetched, so that the result
+  // does not depend on the guess, hence not on how the points are split into chunks.
   bool Collect(double r) {
     const float r2 = static_cast<float>(r * r);
-    selected_.clear();
-    if (r2 > covered_) {
-      // Fetch two levels ahead (growth² = 2.25 with the paper's factor); fall back to exactly r
-      // when that holds too many.
-      float fetch = static_cast<float>(r * 1.5);
-      if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) {
-        fetch = static_cast<float>(r);
-        if (!tree_.RadiusAtMost(center_, fetch, kMaxNeighborhood, list_)) return false;
+    for (;;) {
+      if (covered_ < r2 && !Fetch(static_cast<float>(r))) return false;
+      selected_.clear();
+      for (const Neighbor& n : list_) {
+        if (n.squared_distance < r2) selected_.push_back(n);
       }
-      covered_ = fetch * fetch;
+      if (selected_.size() <= kMaxNeighborhood) return true;
+      if (++level_ >= pyramid_.levels()) return false;
+      covered_ = 0.0f;  // refetch on the coarser level
     }
-    for (const Neighbor& n : list_) {
-      if (n.squared_distance < r2) selected_.push_back(n);
-    }
-    return selected_.size() <= kMaxNeighborhood;
   }
 
+  // Fetches at least the points within `need` on the finest level from the current one on that
+  // holds at most kMaxNeighborhood of them, the next level of the iteration too (growth 1.5) when
+  // that stays bounded (it then needs no query).
+  bool Fetch(float need) {
+    const float ahead = static_cast<float>(kLookahead * need);
+    for (; level_ < pyramid_.levels(); ++level_) {
+      if (pyramid_.RadiusAtMost(level_, center_, ahead, kLookaheadLimit, list_)) {
+        covered_ = ahead * ahead;
+        return true;
+      }
+      if (pyramid_.RadiusAtMost(level_, center_, need, kMaxNeighborhood, list_)) {
+        covered_ = need * need;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  const internal::TreePyramid& pyramid_;
   const cloud::KdTree& tree_;
   Eigen::Vector3f center_;
   std::vector<Neighbor>& list_;
   std::vector<Neighbor>& selected_;
   std::vector<float>& distances_;
   float covered_;
+  int level_ = 0;
   bool sorted_ = false;
 };
 
@@ -154,19 +180,22 @@ struct PointResult {
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
   float initial_radius = 0;  // ε⁰
   uint8_t level = 0;
+  uint8_t pyramid_level = 0;  // of the neighbourhood at convergence
   bool converged = false;
+  bool off_surface = false;  // converged, but far off the surface its neighbours form
   uint32_t edges[kGraphDegree];
 };
 
 // `guess`: a radius likely to hold the neighbourhoods the iteration needs (0 = none).
-PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOptions& options,
-                          double guess, NeighborhoodBuffers& buffers) {
+PointResult EstimatePoint(const internal::TreePyramid& pyramid, const cloud::KdTree& tree, size_t k,
+                          const EstimateOptions& options, double guess,
+                          NeighborhoodBuffers& buffers) {
   PointResult result;
   std::fill(std::begin(result.edges), std::end(result.edges), kNoEdge);
   const std::span<const Eigen::Vector3f> points = tree.points();
   const Eigen::Vector3f& center = points[k];
   const size_t k0 = static_cast<size_t>(options.initial_neighbors);
-  Neighborhood hood(tree, center, k0 + 1, guess, buffers);
+  Neighborhood hood(pyramid, tree, center, k0 + 1, guess, buffers);
   const double r0 = hood.InitialRadius(k0);
   result.initial_radius = static_cast<float>(r0);
   result.level = static_cast<uint8_t>(options.max_level);
@@ -180,7 +209,7 @@ PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOpt
   double r = r0;
   for (int level = 0; level <= options.max_level; ++level, r *= options.growth) {
     const std::span<const Neighbor> within = hood.Within(r);
-    if (within.empty()) break;  // too crowded to be converging; see kMaxNeighborhood
+    if (within.empty()) break;  // not even the coarsest level bounds it
     if (within.size() < static_cast<size_t>(options.min_level_neighbors)) {
       result.radius = static_cast<float>(r);  // too few to be a surface: no need to fit
       previous_surface = false;
@@ -198,9 +227,13 @@ PointResult EstimatePoint(const cloud::KdTree& tree, size_t k, const EstimateOpt
       result.converged = true;
       result.level = static_cast<uint8_t>(level - 1);
       result.radius = static_cast<float>(epsilon);
+      result.pyramid_level = static_cast<uint8_t>(hood.level());
       const double noise_r = options.noise_radius_factor * epsilon;
-      result.sigma = static_cast<float>(
-          internal::HeightFieldNoise(points, center, hood.Within(noise_r), fit, noise_r));
+      const internal::HeightFieldFit field =
+          internal::FitHeightField(points, center, hood.Within(noise_r), fit, noise_r);
+      result.sigma = static_cast<float>(field.sigma);
+      result.off_surface = options.max_offset_sigmas > 0.0 &&
+                           field.center_distance > options.max_offset_sigmas * field.sigma;
       const std::span<const Neighbor> nearest = hood.NearestFirstWithin(epsilon, kNearEdges + 1);
       const size_t near = std::min(nearest.size(), kNearEdges + 1);
       size_t e = 0;
@@ -249,6 +282,9 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
   out.outlier.resize(n);
   out.level.resize(n);
   std::vector<uint32_t> graph(n * kGraphDegree);
+  const internal::TreePyramid pyramid(points, tree);
+  std::vector<uint8_t> pyramid_level(n, 0);
+  std::atomic<size_t> off_surface_count{0};
 
   // Pass 1 (§2.1): the level iteration, the normal and the noise of every point.
   PRIMESH_RETURN_IF_ERROR(ParallelFor(
@@ -258,18 +294,22 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
         double guess = 0.0;
         NeighborhoodBuffers buffers;
         for (size_t k = begin; k < end; ++k) {
-          const PointResult r = EstimatePoint(tree, k, options, guess, buffers);
+          const PointResult r = EstimatePoint(pyramid, tree, k, options, guess, buffers);
+          pyramid_level[k] = r.pyramid_level;
           guess = options.growth * options.growth * r.initial_radius;
           out.radius[k] = r.radius;
           out.sigma[k] = r.sigma;
           out.normals[k] = r.normal;
           out.level[k] = r.level;
-          out.outlier[k] = r.converged ? 0 : 1;
+          if (r.converged && r.off_surface) off_surface_count.fetch_add(1);
+          out.outlier[k] = r.converged && !r.off_surface ? 0 : 1;
           std::copy(std::begin(r.edges), std::end(r.edges), graph.begin() + k * kGraphDegree);
         }
       },
       {.stage = "estimate", .from = 0.0, .to = 0.6}));
   out.not_converged = static_cast<size_t>(std::count(out.outlier.begin(), out.outlier.end(), 1));
+  out.off_surface = off_surface_count.load();
+  out.not_converged -= out.off_surface;
 
   // Pass 2: the reciprocity test, judged on the pass-1 field for every point alike.
   if (options.reciprocity_ratio > 0.0) {
@@ -297,31 +337,38 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
   // Pass 3: Gaussian smoothing of the ε and σ fields over the inliers within 2 ε_k.
   if (options.smoothing_radius_factor > 0.0) {
     std::vector<float> radius(n), sigma(n);
-    PRIMESH_RETURN_IF_ERROR(ParallelFor(
-        context, n, kGrain,
-        [&](size_t begin, size_t end, size_t) {
-          std::vector<Neighbor> hood;
-          for (size_t k = begin; k < end; ++k) {
-            radius[k] = out.radius[k];
-            sigma[k] = out.sigma[k];
-            if (out.outlier[k]) continue;
-            const double eps = out.radius[k];
-            tree.Radius(points[k], static_cast<float>(options.smoothing_radius_factor * eps), hood,
-                        cloud::NeighborOrder::kAny);
-            const double inv = 1.0 / (2.0 * eps * eps);
-            double w_sum = 0, r_sum = 0, s_sum = 0;
-            for (const Neighbor& nb : hood) {
-              if (out.outlier[nb.index]) continue;
-              const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
-              w_sum += w;
-              r_sum += w * out.radius[nb.index];
-              s_sum += w * out.sigma[nb.index];
-            }
-            radius[k] = static_cast<float>(r_sum / w_sum);
-            sigma[k] = static_cast<float>(s_sum / w_sum);
-          }
-        },
-        {.stage = "estimate", .from = 0.6, .to = 0.95}));
+    PRIMESH_RETURN_IF_ERROR(
+        ParallelFor(context, n, kGrain,
+                    [&](size_t begin, size_t end, size_t) {
+                      std::vector<Neighbor> hood;
+                      for (size_t k = begin; k < end; ++k) {
+                        radius[k] = out.radius[k];
+                        sigma[k] = out.sigma[k];
+                        if (out.outlier[k]) continue;
+                        const double eps = out.radius[k];
+                        // The smoothing radius takes in about four times the points of the noise
+                        // fit's neighbourhood, which usually means the next coarser level.
+                        if (pyramid.RadiusOnFinestLevel(
+                                pyramid_level[k], points[k],
+                                static_cast<float>(options.smoothing_radius_factor * eps),
+                                kMaxNeighborhood, hood) < 0) {
+                          continue;
+                        }
+                        const double inv = 1.0 / (2.0 * eps * eps);
+                        double w_sum = 0, r_sum = 0, s_sum = 0;
+                        for (const Neighbor& nb : hood) {
+                          if (out.outlier[nb.index]) continue;
+                          const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
+                          w_sum += w;
+                          r_sum += w * out.radius[nb.index];
+                          s_sum += w * out.sigma[nb.index];
+                        }
+                        if (w_sum == 0.0) continue;  // the level's points near it are all outliers
+                        radius[k] = static_cast<float>(r_sum / w_sum);
+                        sigma[k] = static_cast<float>(s_sum / w_sum);
+                      }
+                    },
+                    {.stage = "estimate", .from = 0.6, .to = 0.95}));
     out.radius = std::move(radius);
     out.sigma = std::move(sigma);
   }

@@ -48,12 +48,15 @@ bool IsSurfaceLike(const PcaFit& fit, const SurfaceTest& test) {
          fit.lambda2 < test.max_ratio * fit.lambda0 && fit.lambda2 < test.max_ratio * fit.lambda1;
 }
 
-double HeightFieldNoise(std::span<const Eigen::Vector3f> points, const Eigen::Vector3f& center,
-                        std::span<const cloud::Neighbor> neighbors, const PcaFit& frame, double r) {
+HeightFieldFit FitHeightField(std::span<const Eigen::Vector3f> points,
+                              const Eigen::Vector3f& center,
+                              std::span<const cloud::Neighbor> neighbors, const PcaFit& frame,
+                              double r) {
   const int n = static_cast<int>(neighbors.size());
   const bool quadratic = n >= 10;
   const int params = quadratic ? 6 : 3;
-  if (n <= params) return std::sqrt(std::max(0.0, frame.lambda2));
+  const HeightFieldFit pca{.sigma = std::sqrt(std::max(0.0, frame.lambda2))};
+  if (n <= params) return pca;
   // The neighbours in the frame, (u, v, height), scaled by 1/r; computed once for both passes.
   thread_local std::vector<Eigen::Vector3d> local;
   local.resize(n);
@@ -88,7 +91,7 @@ double HeightFieldNoise(std::span<const Eigen::Vector3f> points, const Eigen::Ve
     atb.tail<3>().setZero();
   }
   const Eigen::Matrix<double, 6, 1> coef = ata.ldlt().solve(atb);
-  if (!coef.allFinite()) return std::sqrt(std::max(0.0, frame.lambda2));
+  if (!coef.allFinite()) return pca;
   double sum = 0.0;
   for (const Eigen::Vector3d& q : local) {
     const double u = q.x(), v = q.y();
@@ -98,7 +101,9 @@ double HeightFieldNoise(std::span<const Eigen::Vector3f> points, const Eigen::Ve
     const double dv = coef[2] + coef[4] * u + 2.0 * coef[5] * v;
     sum += residual * residual / (1.0 + du * du + dv * dv);
   }
-  return r * std::sqrt(sum / (n - params));
+  return {.sigma = r * std::sqrt(sum / (n - params)),
+          .center_distance =
+              r * std::abs(coef[0]) / std::sqrt(1.0 + coef[1] * coef[1] + coef[2] * coef[2])};
 }
 
 }  // namespace primesh::estimate::internal

@@ -36,13 +36,20 @@ struct SurfaceTest {
 // True when `fit` is a surface rather than a line or a blob.
 bool IsSurfaceLike(const PcaFit& fit, const SurfaceTest& test);
 
-// The RMS distance of the neighbours from the least-squares height field
-// h(u, v) = a + b·u + c·v + d·u² + e·u·v + f·v² over the frame (e0, e1, e2) at `center`, the
-// distance being the height residual over √(1 + |∇h|²). Divides by n − 6 (n − 3 for the plane
-// used when fewer than 10 points are given) rather than the paper's n, so that σ is not biased low
-// in the small neighbourhoods of sparse points. `r` scales the coordinates for conditioning.
-double HeightFieldNoise(std::span<const Eigen::Vector3f> points, const Eigen::Vector3f& center,
-                        std::span<const cloud::Neighbor> neighbors, const PcaFit& frame, double r);
+// The least-squares height field h(u, v) = a + b·u + c·v + d·u² + e·u·v + f·v² over the frame
+// (e0, e1, e2) at `center`: the RMS distance of the neighbours from it (σ), and the distance of
+// `center` itself, distances being height residuals over √(1 + |∇h|²). σ divides by n − 6 (n − 3
+// for the plane used when fewer than 10 points are given) rather than the paper's n, so that it is
+// not biased low in the small neighbourhoods of sparse points. `r` scales the coordinates for
+// conditioning.
+struct HeightFieldFit {
+  double sigma = 0.0;
+  double center_distance = 0.0;
+};
+HeightFieldFit FitHeightField(std::span<const Eigen::Vector3f> points,
+                              const Eigen::Vector3f& center,
+                              std::span<const cloud::Neighbor> neighbors, const PcaFit& frame,
+                              double r);
 
 }  // namespace primesh::estimate::internal
 

@@ -35,6 +35,9 @@ absl::Status EstimateOptions::Validate() const {
   if (!(reciprocity_ratio == 0.0 || (reciprocity_ratio > 1.0 && reciprocity_ratio < 1e6))) {
     return bad("reciprocity_ratio", reciprocity_ratio, "0 (off) or above 1");
   }
+  if (!(max_offset_sigmas == 0.0 || (max_offset_sigmas >= 1.0 && max_offset_sigmas <= 1000.0))) {
+    return bad("max_offset_sigmas", max_offset_sigmas, "0 (off) or in [1, 1000]");
+  }
   if (viewpoint && !viewpoint->allFinite()) {
     return absl::InvalidArgumentError("EstimateOptions.viewpoint: not finite");
   }

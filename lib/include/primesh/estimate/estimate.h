@@ -66,6 +66,13 @@ struct EstimateOptions {
   // surface only converges once its neighbourhood takes in a wide patch of that surface, whose own
   // points converged far sooner. 0 disables. Default 3 (about three levels of 1.5).
   double reciprocity_ratio = 3.0;
+  // A converged point is an outlier when it lies further than this many σ from the height field
+  // fitted to its neighbourhood (σ being that fit's own RMS residual). Not in the paper: a point
+  // floating off a surface (a mixed pixel, a stray return) converges once its neighbourhood takes
+  // in enough of that surface, and in a dense cloud its neighbours may be floating points too,
+  // which defeats the reciprocity test; a surface point lies beyond 4σ with probability 6·10⁻⁵.
+  // 0 disables. Default 4.
+  double max_offset_sigmas = 4.0;
   NormalOrientation orientation = NormalOrientation::kAuto;
   // Overrides the cloud's viewpoint for kAuto and kTowardsViewpoint.
   std::optional<Eigen::Vector3d> viewpoint;
@@ -86,10 +93,11 @@ struct PointEstimates {
   // Diagnostics.
   size_t not_converged = 0;          // outliers because no two adjacent levels agreed
   size_t pruned_by_reciprocity = 0;  // outliers by the reciprocity test
+  size_t off_surface = 0;            // outliers by max_offset_sigmas
   size_t oriented_parts = 0;         // parts seeded by propagation (0 with a viewpoint)
   NormalOrientation orientation_used = NormalOrientation::kNone;
 
-  size_t outlier_count() const { return not_converged + pruned_by_reciprocity; }
+  size_t outlier_count() const { return not_converged + pruned_by_reciprocity + off_surface; }
 };
 
 // Runs §2.1 on every point of `cloud` (internally over a spatially sorted copy with its own k-d
