@@ -1,8 +1,11 @@
 #include "competition.h"
 
+#include <algorithm>
+#include <iterator>
 #include <vector>
 
 #include "Eigen/Eigenvalues"
+#include "primesh/core/random.h"
 
 namespace primesh::detect::internal {
 namespace {
@@ -21,7 +24,8 @@ std::optional<Plane> PcaPlane(const std::vector<Eigen::Vector3d>& p) {
   return Plane{n, -n.dot(mean)};
 }
 
-// Initial guesses of simpler shapes from a detected one, in increasing degrees of freedom.
+// Initial guesses of simpler shapes from a detected one, in increasing degrees of freedom (the
+// caller refits each).
 std::vector<Shape> Guesses(const Shape& shape, const std::vector<Eigen::Vector3d>& p) {
   std::vector<Shape> guesses;
   if (TypeOf(shape) != ShapeType::kPlane) {
@@ -42,6 +46,23 @@ std::vector<Shape> Guesses(const Shape& shape, const std::vector<Eigen::Vector3d
     if (tangent.allFinite()) {
       guesses.push_back(
           Cylinder{t->center + t->major_radius * radial.normalized(), tangent, t->minor_radius});
+    }
+    // A torus whose points hug a straight slope of its tube is a cone round its axis: the line
+    // ρ = a + b·h through the points' heights and radii gives the cone.
+    double sh = 0, sr = 0, shh = 0, shr = 0;
+    for (const auto& x : p) {
+      const Eigen::Vector3d d = x - t->center;
+      const double h = d.dot(t->axis), rho = (d - h * t->axis).norm();
+      sh += h, sr += rho, shh += h * h, shr += h * rho;
+    }
+    const double m = static_cast<double>(p.size());
+    const double var = shh - sh * sh / m;
+    if (var > 0.0) {
+      const double b = (shr - sh * sr / m) / var, a = (sr - b * sh) / m;
+      if (std::abs(b) > 1e-3 && std::abs(b) < 1e3) {
+        guesses.push_back(Cone{t->center - (a / b) * t->axis, b > 0 ? t->axis : -t->axis,
+                               std::atan(std::abs(b))});
+      }
     }
   }
   if (const Cone* c = std::get_if<Cone>(&shape)) {
@@ -90,6 +111,57 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
     }
   }
   return std::nullopt;
+}
+
+bool ExplainedByPlanes(const Shape& shape, std::span<const uint32_t> support,
+                       const WorkingSet& points, int max_planes, double ratio, int trials,
+                       uint64_t seed) {
+  if (support.empty()) return false;
+  double planes_squared = 0.0, shape_squared = 0.0;
+  std::vector<uint32_t> rest(support.begin(), support.end());
+  const double needed = ratio * static_cast<double>(support.size());
+  RandomStream rng(seed, "detect.planes");
+  size_t explained = 0;
+  auto supported_by = [&](const Plane& plane) {
+    std::vector<uint32_t> in;
+    for (uint32_t i : rest) {
+      if (points.Supports(plane, i)) in.push_back(i);
+    }
+    return in;
+  };
+  for (int k = 0; k < max_planes && !rest.empty(); ++k) {
+    std::vector<uint32_t> best;
+    for (int t = 0; t < trials; ++t) {
+      const uint32_t i = rest[rng.UniformIndex(rest.size())];
+      const Eigen::Vector3d& n = points.normal[i];
+      std::vector<uint32_t> in = supported_by(Plane{n, -n.dot(points.position[i])});
+      // One least-squares step: a single point's normal is as noisy as the data.
+      std::vector<Eigen::Vector3d> p;
+      for (uint32_t j : in) p.push_back(points.position[j]);
+      if (std::optional<Plane> refit = PcaPlane(p)) {
+        std::vector<uint32_t> refit_in = supported_by(*refit);
+        if (refit_in.size() > in.size()) in = std::move(refit_in);
+      }
+      if (in.size() > best.size()) best = std::move(in);
+    }
+    if (best.empty()) break;
+    std::vector<Eigen::Vector3d> p;
+    for (uint32_t j : best) p.push_back(points.position[j]);
+    const std::optional<Plane> plane = PcaPlane(p);
+    if (!plane) break;
+    for (const Eigen::Vector3d& x : p) {
+      const double dp = Distance(*plane, x), ds = Distance(shape, x);
+      planes_squared += dp * dp;
+      shape_squared += ds * ds;
+    }
+    explained += best.size();
+    if (static_cast<double>(explained) >= needed) return planes_squared <= shape_squared;
+    std::vector<uint32_t> left;
+    std::set_difference(rest.begin(), rest.end(), best.begin(), best.end(),
+                        std::back_inserter(left));
+    rest = std::move(left);
+  }
+  return false;
 }
 
 }  // namespace primesh::detect::internal

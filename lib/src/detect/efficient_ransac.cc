@@ -49,6 +49,22 @@ constexpr int kBiasWindow = 24;
 constexpr double kBiasZ = 3.0;
 constexpr double kBiasFloor = 0.5;
 
+// Bounds of the per-point normal deviations (radians): the noise-adaptive angle stays well below
+// the 90° between the faces of a box, and the final assignment's looser one at the 60° it always
+// had.
+constexpr double kMaxNormalDeviation = 50.0 * std::numbers::pi / 180.0;
+constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
+
+// A curved shape is rejected at extraction when this many planes support this fraction of its
+// points and fit them at least as closely (internal::ExplainedByPlanes): a cylinder wrapped round
+// a box holds four faces, a sphere round one all six.
+constexpr int kEdgePlanes = 6;
+// A new shape and an extracted one of its type are one shape when a joint refit supports this
+// fraction of their points.
+constexpr double kSamePieceRatio = 0.9;
+constexpr double kEdgePlanesRatio = 0.8;
+constexpr int kEdgePlaneTrials = 24;
+
 size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
 
 // The inliers of the estimate, in Morton order.
@@ -63,7 +79,7 @@ WorkingSet MakeWorkingSet(const cloud::PointCloud& cloud, const estimate::PointE
   }
   const std::vector<uint32_t> order = cloud::MortonOrder(inlier_positions);
   WorkingSet ws;
-  ws.min_normal_cos = std::cos(options.max_normal_deviation_degrees * std::numbers::pi / 180.0);
+  const double min_angle = options.max_normal_deviation_degrees * std::numbers::pi / 180.0;
   for (uint32_t o : order) {
     const uint32_t k = inliers[o];
     ws.cloud_index.push_back(k);
@@ -73,6 +89,12 @@ WorkingSet MakeWorkingSet(const cloud::PointCloud& cloud, const estimate::PointE
     const double sigma =
         std::max<double>(e.sigma[k], options.min_sigma_fraction_of_radius * e.radius[k]);
     ws.tolerance.push_back(static_cast<float>(options.sigma_factor * sigma));
+    // A PCA normal over radius ε_k tilts by about σ_k / ε_k; the same n as for the distance.
+    const double angle = std::clamp(std::atan(options.sigma_factor * sigma / e.radius[k]),
+                                    min_angle, std::max(min_angle, kMaxNormalDeviation));
+    ws.min_normal_cos.push_back(static_cast<float>(std::cos(angle)));
+    ws.loose_normal_cos.push_back(static_cast<float>(std::cos(
+        std::clamp(2.0 * angle, std::min(angle, kMaxLooseDeviation), kMaxLooseDeviation))));
   }
   return ws;
 }
@@ -105,8 +127,6 @@ class Detector {
     for (int t = 0; t < kShapeTypeCount; ++t) {
       if (enabled_[t]) max_minimal_ = std::max(max_minimal_, MinimalSetSize(ShapeType(t)));
     }
-    loose_normal_cos_ = std::cos(std::min(60.0, 2.0 * options.max_normal_deviation_degrees) *
-                                 std::numbers::pi / 180.0);
     MakeSubsets();
     std::fill(std::begin(level_weight_), std::end(level_weight_), 1.0);
   }
@@ -180,7 +200,11 @@ class Detector {
                                                  std::span<const uint32_t> members) const;
   bool LooselySupports(const Shape& shape, uint32_t i) const;
   // Whether a shape was added (the candidate may go back re-scored, or fall below ν).
-  absl::StatusOr<bool> Extract(size_t best);
+  // `known_best`: the candidate's connected score was already found the best known one; skip the
+  // comparison with the runner-up.
+  absl::StatusOr<bool> Extract(size_t best, bool known_best = false);
+  // The candidate whose exact (connected) score, computed by a failed Extract(), is highest.
+  std::optional<size_t> BestExact() const;
   // The best candidate when §4.1's rule says it is time to extract it.
   std::optional<size_t> Extractable() const;
   void Finish(Detection& out);
@@ -201,8 +225,8 @@ class Detector {
   std::vector<Candidate> candidates_;
   std::vector<Shape> shapes_;
   size_t draws_ = 0;
-  double loose_normal_cos_ = 0.5;
   size_t replaced_at_extraction_ = 0;
+  size_t rejected_as_planes_ = 0;
   size_t failed_extractions_ = 0;
 };
 
@@ -376,7 +400,7 @@ std::vector<uint32_t> Detector::ConnectedSupport(const Shape& shape) const {
   return out;
 }
 
-absl::StatusOr<bool> Detector::Extract(size_t best) {
+absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   Shape shape = candidates_[best].shape;
   const int level = candidates_[best].level;
   std::vector<uint32_t> support = ConnectedSupport(shape);
@@ -389,7 +413,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best) {
   }
   double score = 0.0;
   for (uint32_t i : support) score += ws_.SupportWeight(shape, i);
-  if (score < runner_up) {
+  if (!known_best && score < runner_up) {
     Candidate& c = candidates_[best];
     c.subsets = subset_count();
     c.tested = static_cast<uint32_t>(remaining_);
@@ -426,8 +450,44 @@ absl::StatusOr<bool> Detector::Extract(size_t best) {
     }
   }
   if (support.size() < min_support_) return false;
-  const int32_t id = static_cast<int32_t>(shapes_.size());
-  shapes_.push_back(shape);
+  if (TypeOf(shape) != ShapeType::kPlane && enabled_[0] &&
+      internal::ExplainedByPlanes(shape, support, ws_, kEdgePlanes, kEdgePlanesRatio,
+                                  kEdgePlaneTrials, options_.seed ^ draws_)) {
+    ++rejected_as_planes_;
+    return false;
+  }
+  // A piece of a shape already found — the two supports cut apart by the bitmap or the bias test
+  // because the first fit was off — joins it: when one shape refitted on both supports explains
+  // them as one connected piece, it replaces the earlier shape.
+  int32_t id = static_cast<int32_t>(shapes_.size());
+  for (size_t s = 0; s < shapes_.size(); ++s) {
+    if (TypeOf(shapes_[s]) != TypeOf(shape)) continue;
+    std::vector<uint32_t> both = support;
+    for (uint32_t i = 0; i < ws_.size(); ++i) {
+      if (label_[i] == static_cast<int32_t>(s)) both.push_back(i);
+    }
+    std::vector<Eigen::Vector3d> p, n;
+    for (uint32_t i : both) {
+      p.push_back(ws_.position[i]);
+      n.push_back(ws_.normal[i]);
+    }
+    const std::optional<Shape> joint = Refit(shape, p, n);
+    if (!joint) continue;
+    std::vector<uint32_t> supported;
+    for (uint32_t i : both) {
+      if (ws_.Supports(*joint, i)) supported.push_back(i);
+    }
+    // One connected piece: coplanar panes of a row of windows stay apart.
+    const size_t connected =
+        internal::LargestComponent(DomainCoordinates(*joint, supported), GridFor(*joint, supported))
+            .size();
+    if (connected >= kSamePieceRatio * static_cast<double>(both.size())) {
+      shapes_[s] = *joint;
+      id = static_cast<int32_t>(s);
+      break;
+    }
+  }
+  if (id == static_cast<int32_t>(shapes_.size())) shapes_.push_back(shape);
   for (uint32_t i : support) {
     assigned_[i] = 1;
     label_[i] = id;
@@ -440,6 +500,16 @@ absl::StatusOr<bool> Detector::Extract(size_t best) {
   for (size_t c = 0; c < all.size(); ++c) all[c] = c;
   PRIMESH_RETURN_IF_ERROR(EvaluateAll(std::move(all)));
   return true;
+}
+
+std::optional<size_t> Detector::BestExact() const {
+  std::optional<size_t> best;
+  for (size_t c = 0; c < candidates_.size(); ++c) {
+    const Candidate& k = candidates_[c];
+    if (k.subsets != subset_count() || k.tested != remaining_ || k.hits < min_support_) continue;
+    if (!best || k.hits > candidates_[*best].hits) best = c;
+  }
+  return best;
 }
 
 std::optional<size_t> Detector::Extractable() const {
@@ -480,6 +550,16 @@ absl::Status Detector::Run(Detection& out) {
       PRIMESH_ASSIGN_OR_RETURN(added, Extract(*best));
       if (!added) ++failed_extractions_;
     }
+    // Every attempt lost to a runner-up's estimate: when the estimates count points of other
+    // components — the coplanar panes of a facade's windows make hundreds of candidates of one
+    // plane, each expecting all panes while its connected support is one pane — they stay
+    // inflated however often they are tried. The best connected candidate found is then taken.
+    if (!added) {
+      if (const std::optional<size_t> exact = BestExact()) {
+        PRIMESH_ASSIGN_OR_RETURN(added, Extract(*exact, /*known_best=*/true));
+        if (!added) ++failed_extractions_;
+      }
+    }
     if (added) continue;
     if (failed_extractions_ >= kMaxFailedExtractions) break;
     // §4.1's stopping rule: a shape of ν points would have been drawn with probability p.
@@ -490,6 +570,7 @@ absl::Status Detector::Run(Detection& out) {
   }
   out.candidates_drawn = draws_;
   out.replaced_by_simpler += replaced_at_extraction_;
+  out.rejected_as_planes = rejected_as_planes_;
   Finish(out);
   return absl::OkStatus();
 }
@@ -499,7 +580,7 @@ absl::Status Detector::Run(Detection& out) {
 // sampling radius while the points themselves lie on their face.
 bool Detector::LooselySupports(const Shape& shape, uint32_t i) const {
   return Distance(shape, ws_.position[i]) < ws_.tolerance[i] &&
-         std::abs(NormalAt(shape, ws_.position[i]).dot(ws_.normal[i])) >= loose_normal_cos_;
+         std::abs(NormalAt(shape, ws_.position[i]).dot(ws_.normal[i])) >= ws_.loose_normal_cos[i];
 }
 
 // After the search: shape competition; shapes whose points other, larger shapes already explain

@@ -17,15 +17,18 @@ struct WorkingSet {
   std::vector<Eigen::Vector3d> normal;
   std::vector<float> tolerance;  // largest supporting distance: n · max(σ_k, f · ε_k)
   std::vector<float> radius;     // ε_k
+  // cos of the largest normal deviation for point k: the option's angle, or atan(n · σ_k / ε_k)
+  // where the point's normal is that uncertain; loose_normal_cos for the final assignment.
+  std::vector<float> min_normal_cos;
+  std::vector<float> loose_normal_cos;
   std::vector<uint32_t> cloud_index;
-  double min_normal_cos = 0.9;
 
   size_t size() const { return position.size(); }
 
   // §2.2's support test: close within the point's own tolerance, normal agreeing (either sign).
   bool Supports(const Shape& shape, uint32_t i) const {
     return Distance(shape, position[i]) < tolerance[i] &&
-           std::abs(NormalAt(shape, position[i]).dot(normal[i])) >= min_normal_cos;
+           std::abs(NormalAt(shape, position[i]).dot(normal[i])) >= min_normal_cos[i];
   }
 
   // How well point i supports the shape, in [0, 1]: 0 when it does not, else the product of
@@ -37,8 +40,9 @@ struct WorkingSet {
     const double d = Distance(shape, position[i]) / tolerance[i];
     if (!(d < 1.0)) return 0.0;
     const double c = std::abs(NormalAt(shape, position[i]).dot(normal[i]));
-    if (c < min_normal_cos) return 0.0;
-    return (1.0 - d * d) * (c - min_normal_cos) / (1.0 - min_normal_cos);
+    const double c0 = min_normal_cos[i];
+    if (c < c0) return 0.0;
+    return (1.0 - d * d) * (c - c0) / (1.0 - c0);
   }
 };
 

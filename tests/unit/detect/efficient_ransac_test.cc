@@ -235,23 +235,24 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(Case{"mixed", MixedPart}, 0.005, 0.0),
                       std::make_tuple(Case{"mixed", MixedPart}, 0.005, 0.1),
                       std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.0),
-                      std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.1)),
+                      std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.1),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.005, 0.1),
+                      std::make_tuple(Case{"box", Box}, 0.02, 0.0),
+                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1)),
     SceneName);
 
 // The issue's cases that detection does not pass yet (issue 3 stays open for them): at 2 % noise
-// the blurred edges between shapes fit cylinders and cones within 3σ, and outliers that survive
-// estimation carry a large σ and so support spurious small shapes (and, at 2 %, split the true
-// ones). Run them with --gtest_also_run_disabled_tests.
+// a cylinder standing on a plane, a lone cone or torus and the mixed part still come out with a
+// curved shape split or replaced on some seeds (their blurred edges fit other curved shapes within
+// 3σ), and the box with 10 % outliers keeps an extra cylinder on some seeds. Run them with
+// --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(
     DISABLED_NotYetPassing, DetectSceneTest,
-    ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.0),
-                      std::make_tuple(Case{"box", Box}, 0.02, 0.1),
+    ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.1),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.0),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.1),
-                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1),
                       std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.0),
                       std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.1),
-                      std::make_tuple(Case{"torus", LoneTorus}, 0.005, 0.1),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.0),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.1),
                       std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),

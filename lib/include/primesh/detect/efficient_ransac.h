@@ -31,7 +31,11 @@ struct DetectOptions {
   // estimated σ is ~0, still have a usable tolerance. Default 0.05.
   double min_sigma_fraction_of_radius = 0.05;
   // Largest angle between a point's normal and the shape's normal at it, degrees, orientation
-  // free. Default 25 (CGAL's normal_threshold 0.9).
+  // free. Default 25 (CGAL's normal_threshold 0.9). Noise-adaptive like the distance test: where
+  // a point's normal is less certain than that — a PCA normal over radius ε_k tilts by about
+  // σ_k / ε_k — its bound is atan(sigma_factor · σ_k / ε_k), at most 50° (a box's faces stay
+  // apart). Scanner data (σ_k / ε_k below 0.15) keeps 25°; a densely sampled part at 2 % noise
+  // (σ_k / ε_k ≈ 0.3) gets about 44°.
   double max_normal_deviation_degrees = 25.0;
   // The best candidate is extracted once the probability of having missed a better one is below
   // 1 − probability; detection stops once the probability of missing a shape of min_support
@@ -75,8 +79,9 @@ struct Detection {
   size_t candidates_drawn = 0;  // minimal sets drawn
   size_t rounds = 0;
   size_t replaced_by_simpler = 0;
-  size_t redundant_removed = 0;  // shapes whose points larger shapes explained
-  size_t reassigned_points = 0;  // points whose label changed in the final reassignment
+  size_t rejected_as_planes = 0;  // curved shapes that a few planes explained (blurred edges)
+  size_t redundant_removed = 0;   // shapes whose points larger shapes explained
+  size_t reassigned_points = 0;   // points whose label changed in the final reassignment
 };
 
 // kInvalidArgument for bad options or estimates not of the cloud's size; kCancelled /
