@@ -965,6 +965,8 @@ absl::Status JobManager::Execute(const v1::Job& job, RunContext& context, v1::Jo
   result.set_outliers(static_cast<int64_t>(reconstruction->estimates.outlier_count()));
   result.set_primitives(static_cast<int32_t>(reconstruction->detection.primitives.size()));
   result.set_curves(static_cast<int32_t>(reconstruction->curves.curves.size()));
+  result.set_mesh_vertices(static_cast<int64_t>(reconstruction->mesh.mesh.vertices.size()));
+  result.set_mesh_faces(static_cast<int64_t>(reconstruction->mesh.mesh.faces.size()));
   for (const pipeline::StageTiming& t : reconstruction->timings) {
     v1::StageTiming* timing = result.add_timings();
     timing->set_stage(t.stage);
