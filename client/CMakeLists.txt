@@ -1,1 +1,2 @@
 add_subdirectory(primesh)
+add_subdirectory(web)

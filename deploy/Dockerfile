@@ -8,7 +8,7 @@ FROM debian:bookworm AS build
 WORKDIR /src
 # The package layer is cached until the package list changes.
 COPY scripts/setup scripts/setup
-RUN scripts/setup && rm -rf /var/lib/apt/lists/*
+RUN scripts/setup --no-web && rm -rf /var/lib/apt/lists/*
 COPY . .
 # ccache lives in a build cache mount, so that rebuilding the image recompiles only what changed.
 RUN --mount=type=cache,target=/ccache \

@@ -60,7 +60,8 @@ export function createGateway({ backend, staticDir = null, corsOrigins = [], caF
   const h1 = http.createServer({ requestTimeout: 0 }, handler);
   const h2 = http2.createServer({}, handler);
   const sockets = new Set();
-  const server = net.createServer((socket) => {
+  // No Nagle: a small answer (a unary reply, a trailer) goes out at once, not after the ACK.
+  const server = net.createServer({ noDelay: true }, (socket) => {
     sockets.add(socket);
     socket.on("close", () => sockets.delete(socket));
     socket.once("data", (first) => {

@@ -10,9 +10,15 @@ import { fileURLToPath } from "node:url";
 
 const gatewayMain = join(dirname(dirname(fileURLToPath(import.meta.url))), "src", "main.mjs");
 
+// Children still running when this process exits (a test that crashed) are killed with it.
+const children = new Set();
+process.once("exit", () => children.forEach((child) => child.kill("SIGKILL")));
+
 // Starts `command` and resolves with { process, address } once it prints `listening on`.
 function startListening(command, args, logFile, what) {
   const child = spawn(command, args, { stdio: ["ignore", "pipe", openSync(logFile, "a")] });
+  children.add(child);
+  child.once("exit", () => children.delete(child));
   return new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error(`${what} did not start in 20 s (${logFile})`)), 20_000);
     child.once("error", (e) => reject(new Error(`${what}: ${e.message}`)));
