@@ -53,8 +53,9 @@ export async function startServer({ token, extraArgs = [] } = {}) {
   const dir = mkdtempSync(join(tmpdir(), "primesh-web-"));
   const server = process.env.PRIMESH_SERVER ??
     join(dirname(gatewayMain), "..", "..", "..", "build", "bin", "primesh-server");
-  const args = ["--listen", "127.0.0.1:0", "--data-dir", join(dir, "data"), "--threads-per-job", "1",
-                ...extraArgs];
+  // One thread per job unless told otherwise: the tests share two cores with the rest of ctest.
+  const threads = extraArgs.includes("--threads-per-job") ? [] : ["--threads-per-job", "1"];
+  const args = ["--listen", "127.0.0.1:0", "--data-dir", join(dir, "data"), ...threads, ...extraArgs];
   if (token) {
     writeFileSync(join(dir, "token"), token);
     args.push("--auth-token-file", join(dir, "token"));
