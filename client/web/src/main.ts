@@ -1,6 +1,7 @@
 // The viewer page: choose or drop a scan, watch it upload and reconstruct (cancel at any time),
 // then look at the result and download its files. `?job=jobs/ID` opens an existing job.
 import { Code, ConnectError } from "@connectrpc/connect";
+import * as THREE from "three";
 import type { Color } from "three";
 import { readArtifact } from "./artifacts.js";
 import { saveToken, savedToken, serviceClient } from "./client.js";
@@ -194,7 +195,12 @@ async function showResult(job: Job): Promise<void> {
     shapes = await view.showMesh(await readArtifact(client, job.name, ArtifactKind.MESH_GLB));
   }
   if (result.curves) view.showCurves(result.curves);
+  // A shape's colour is its region's in mesh.glb; a shape with no region (not meshed) gets one
+  // of its own, so its points and its legend row still match.
   const colors = new Map<number, Color>(shapes.map((s) => [s.primitive, s.color]));
+  for (const p of primitives) {
+    if (!colors.has(p.id)) colors.set(p.id, new THREE.Color().setHSL((p.id * 0.618034) % 1, 0.55, 0.6));
+  }
   const triangles = new Map<number, number>();
   for (const s of shapes) triangles.set(s.primitive, (triangles.get(s.primitive) ?? 0) + s.triangles);
   legend.show(primitives, colors, triangles);
@@ -216,7 +222,7 @@ async function showResult(job: Job): Promise<void> {
   points.onchange = async () => {
     if (points.checked && !points.dataset.loaded) {
       try {
-        view.showPoints(parseLabelsPly(await readArtifact(client, job.name, ArtifactKind.LABELS)));
+        view.showPoints(parseLabelsPly(await readArtifact(client, job.name, ArtifactKind.LABELS)), colors);
         points.dataset.loaded = "1";
       } catch (error) {
         showError(describeError(error, "loading the point cloud"));

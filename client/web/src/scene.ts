@@ -134,10 +134,9 @@ export class SceneView {
     this.requestRender();
   }
 
-  /** The input points, coloured by their shape (grey when unassigned). */
-  showPoints(points: LabelledPoints): void {
+  /** The input points, coloured by their shape (`colorOf`; grey when unassigned). */
+  showPoints(points: LabelledPoints, colorOf: Map<number, THREE.Color>): void {
     this.clearLayer(this.layers.points);
-    const colorOf = new Map(this.shapes.map((s) => [s.primitive, s.color]));
     const colors = new Float32Array(points.labels.length * 3);
     points.labels.forEach((label, i) => (colorOf.get(label) ?? UNLABELLED).toArray(colors, 3 * i));
     const g = new THREE.BufferGeometry();

@@ -34,7 +34,8 @@ before(async () => {
   assert.ok(existsSync(join(dist, "viewer.js")), "no viewer bundle: run scripts/build first");
   mkdirSync(artifacts, { recursive: true });
   work = mkdtempSync(join(tmpdir(), "primesh-browser-"));
-  server = await startServer({ token: TOKEN });
+  // Every job is held RUNNING for a moment first, so that Cancel can be clicked while it runs.
+  server = await startServer({ token: TOKEN, extraArgs: ["--test-job-delay-ms", "2000"] });
   gateway = await startGateway(server.address, { args: ["--static", dist], logFile: join(artifacts, "gateway.log") });
   browser = await launch(chromium);
   page = await browser.newPage();
@@ -100,6 +101,12 @@ test("the canvas shows the mesh, and hovering it highlights a shape", { timeout:
   await page.waitForSelector("#legend li.active", { timeout: 5000 });
   await new Promise((r) => setTimeout(r, 300));
   await viewport.screenshot({ path: join(artifacts, "viewer-box-hover.png") });
+  // The point cloud under the mesh, loaded on demand from labels.ply.
+  await page.mouse.move(box.x + 5, box.y + 5);
+  await page.click("#show-points");
+  await new Promise((r) => setTimeout(r, 1500));
+  assert.equal(await page.$eval("#error", (e) => e.hidden), true, "no error while loading the points");
+  await viewport.screenshot({ path: join(artifacts, "viewer-box-points.png") });
 });
 
 // Per shape id, the triangles of a Draco mesh whose faces carry the `primitive_id` attribute.
@@ -160,4 +167,16 @@ test("a download of mesh.drc decodes, and mesh.glb matches it shape by shape", {
   const total = viewer.shapes.reduce((sum, s) => sum + s.triangles, 0);
   assert.equal(total, report.mesh.triangles);
   console.log(`mesh.glb: ${glb.size} mesh primitives, ${total} triangles: as mesh.drc, report.json and GetJobResult`);
+});
+
+test("Cancel stops a running job, and the page says so", { timeout: 60_000 }, async () => {
+  await chooseFile("box.xyz", boxScan()); // the same file: its upload is already complete
+  await page.waitForFunction(() => document.getElementById("job-state").textContent === "RUNNING",
+                             { timeout: 20_000, polling: 50 });
+  await page.click("#cancel");
+  const end = await waitForEnd(page, 30_000);
+  assert.equal(end.state, "cancelled", end.error);
+  assert.equal(await page.$eval("#job-state", (e) => e.textContent), "CANCELLED");
+  assert.match(await page.$eval("#error", (e) => e.textContent), /cancelled/);
+  await page.screenshot({ path: join(artifacts, "viewer-cancelled.png") });
 });
