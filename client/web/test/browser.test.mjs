@@ -169,6 +169,18 @@ test("a download of mesh.drc decodes, and mesh.glb matches it shape by shape", {
   console.log(`mesh.glb: ${glb.size} mesh primitives, ${total} triangles: as mesh.drc, report.json and GetJobResult`);
 });
 
+test("?job=jobs/ID (the URL scripts/demo prints) opens a finished job", { timeout: 60_000 }, async () => {
+  const other = await browser.newPage();
+  try {
+    await other.goto(`${gateway.url}/?job=${encodeURIComponent(viewer.job)}`, { waitUntil: "load" });
+    const end = await waitForEnd(other, 30_000);
+    assert.equal(end.state, "done", end.error);
+    assert.equal(await other.$$eval("#legend li", (rows) => rows.length), 6);
+  } finally {
+    await other.close();
+  }
+});
+
 test("Cancel stops a running job, and the page says so", { timeout: 60_000 }, async () => {
   await chooseFile("box.xyz", boxScan()); // the same file: its upload is already complete
   await page.waitForFunction(() => document.getElementById("job-state").textContent === "RUNNING",
