@@ -36,6 +36,9 @@ export function createGateway({ backend, staticDir = null, corsOrigins = [], caF
   const logLine = log ?? ((line) => process.stderr.write(line + "\n"));
   const rpc = connectNodeAdapter({
     acceptCompression: [], // see backendTransport: pass bytes through as they are
+    // The server takes messages of up to 4 MiB (1 MiB chunks); a larger one is refused here,
+    // before it is held in memory whole.
+    readMaxBytes: 8 << 20,
     routes: (router) =>
       router.service(
         Reconstruction,

@@ -100,6 +100,15 @@ describe("a plain JSON POST (curl)", () => {
   });
 });
 
+describe("limits", () => {
+  test("a message over 8 MiB is refused by the gateway: resource_exhausted", async () => {
+    const data = Buffer.alloc(9 << 20).toString("base64");
+    const answer = await post("WriteUploadChunk", { name: "uploads/x", writeOffset: "0", data },
+                              { Authorization: `Bearer ${TOKEN}` });
+    assert.equal((await answer.json()).code, "resource_exhausted");
+  });
+});
+
 describe("gRPC-Web on the wire", () => {
   // One gRPC-Web call by hand: the status is in the trailers (a frame with flag 0x80), or in the
   // headers of a trailers-only answer.
