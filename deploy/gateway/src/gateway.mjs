@@ -48,8 +48,15 @@ export function createGateway({ backend, staticDir = null, corsOrigins = [], caF
       ),
     fallback: (req, res) => files(req, res),
   });
-  const health = healthz(transport);
-  const files = staticFiles(staticDir);
+  // A failure of /healthz or of a file must not end the gateway (an unhandled rejection would).
+  const guarded = (serve) => (req, res) =>
+    Promise.resolve(serve(req, res)).catch((e) => {
+      logLine(`path=${JSON.stringify(req.url)} error=${JSON.stringify(String(e?.message ?? e))}`);
+      if (res.headersSent) res.destroy();
+      else res.writeHead(500).end();
+    });
+  const health = guarded(healthz(transport));
+  const files = guarded(staticFiles(staticDir));
   const cors = corsHandler(corsOrigins);
   const handler = (req, res) => {
     if (cors(req, res)) return;

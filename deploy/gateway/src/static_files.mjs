@@ -24,7 +24,13 @@ export function staticFiles(root) {
       res.writeHead(405, { Allow: "GET, HEAD" }).end();
       return;
     }
-    const path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+    let path;
+    try {
+      path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+    } catch {
+      res.writeHead(400, { "Content-Type": "text/plain; charset=utf-8" }).end("bad path\n");
+      return;
+    }
     const file = root && normalize(join(root, path.endsWith("/") ? path + "index.html" : path));
     let info = null;
     if (file && (file === root || file.startsWith(root + sep))) {
@@ -41,6 +47,6 @@ export function staticFiles(root) {
       "Cache-Control": "no-cache",
     });
     if (req.method === "HEAD") res.end();
-    else createReadStream(file).pipe(res);
+    else createReadStream(file).on("error", () => res.destroy()).pipe(res);
   };
 }

@@ -286,6 +286,8 @@ describe("the gateway itself", () => {
     assert.match(await index.text(), /viewer/);
     assert.equal((await fetch(`${gateway.url}/%2e%2e/%2e%2e/etc/passwd`)).status, 404);
     assert.equal((await fetch(`${gateway.url}/missing.js`)).status, 404);
+    assert.equal((await fetch(`${gateway.url}/%E0%A4%A`)).status, 400, "a malformed path is refused");
+    assert.equal((await fetch(`${gateway.url}/healthz`)).status, 200, "and the gateway is still up");
   });
   test("CORS: a preflight from an allowed origin is answered, others get no CORS headers", async () => {
     const preflight = (origin) => fetch(`${gateway.url}/primesh.v1.Reconstruction/ListJobs`, {
