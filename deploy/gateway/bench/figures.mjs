@@ -4,10 +4,12 @@
 //      through the gateway (gRPC over HTTP/2, gRPC-Web and Connect JSON over HTTP/1.1);
 //   2. a 100 MiB upload: WriteUpload (client streaming) directly and through the gateway over
 //      gRPC, and WriteUploadChunk (the browser's path) through the gateway over gRPC-Web;
-//   3. ReadArtifact of the largest artifact of a job, directly and through the gateway.
+//   3. 100 MiB of ReadArtifact (a job's largest artifact, read repeatedly), directly and through
+//      the gateway.
 //   node deploy/gateway/bench/figures.mjs [N] [unary]   (scripts/gateway-figures runs it;
 //   `unary` stops after 1.)
 import { createHash } from "node:crypto";
+import { readFileSync } from "node:fs";
 import { createClient } from "@connectrpc/connect";
 import { createConnectTransport, createGrpcTransport, createGrpcWebTransport } from "@connectrpc/connect-node";
 import { Reconstruction } from "../gen/primesh/v1/reconstruction_service_pb.js";
@@ -31,6 +33,13 @@ function quantile(sorted, q) {
   return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
 }
 
+// CPU seconds (user + system) the gateway process has used: what a call costs it, whatever the
+// machine's load does to the wall time.
+function gatewayCpuSeconds() {
+  const fields = readFileSync(`/proc/${gateway.pid}/stat`, "utf8").split(") ")[1].split(" ");
+  return (Number(fields[11]) + Number(fields[12])) / 100; // utime, stime in clock ticks (USER_HZ)
+}
+
 async function timed(call, n) {
   for (let i = 0; i < 20; i++) await call(); // warm connections and JITs
   const ms = [];
@@ -42,13 +51,17 @@ async function timed(call, n) {
   return ms.sort((a, b) => a - b);
 }
 
-// A small finished job, so GetJob returns a job with a result.
-async function smallJob() {
-  const data = boxScan();
+// A finished job (a 100 000-point box: labels.ply is 3.7 MB, read in 1 MiB chunks), so that GetJob
+// returns a job with a result and ReadArtifact streams several chunks per call.
+async function finishedJob() {
+  const data = boxScan(100_000, 2);
   const sha256 = createHash("sha256").update(data).digest("hex");
   const upload = await direct.startUpload({ sizeBytes: BigInt(data.length), sha256, fileName: "box.xyz" });
   await direct.writeUpload((async function* () {
-    yield { name: upload.name, writeOffset: 0n, data, crc32c: crc32c(data) };
+    for (let at = 0; at < data.length; at += upload.chunkSize) {
+      const piece = data.subarray(at, at + upload.chunkSize);
+      yield { name: upload.name, writeOffset: BigInt(at), data: piece, crc32c: crc32c(piece) };
+    }
   })());
   const job = await direct.createJob({ upload: upload.name });
   let last;
@@ -57,7 +70,7 @@ async function smallJob() {
   return last;
 }
 
-const job = await smallJob();
+const job = await finishedJob();
 console.log(`primesh-server ${server.address}, gateway ${gateway.address}; N = ${N} calls each, one at a time`);
 for (const [label, call] of [
   ["ListJobs", (c) => c.listJobs({ pageSize: 10 })],
@@ -65,10 +78,12 @@ for (const [label, call] of [
 ]) {
   let base;
   for (const [name, client] of Object.entries(clients)) {
+    const cpu = gatewayCpuSeconds();
     const ms = await timed(() => call(client), N);
+    const cpuMs = ((gatewayCpuSeconds() - cpu) * 1000) / (N + 20);
     const median = quantile(ms, 0.5);
     base ??= median;
-    const added = name === "direct gRPC" ? "" : `, adds ${(median - base).toFixed(3)} ms`;
+    const added = name === "direct gRPC" ? "" : `, adds ${(median - base).toFixed(3)} ms; gateway CPU ${cpuMs.toFixed(2)} ms/call`;
     console.log(`${label.padEnd(8)} ${name.padEnd(32)} median ${median.toFixed(3)} ms, p90 ${quantile(ms, 0.9).toFixed(3)} ms${added}`);
   }
 }
@@ -119,6 +134,7 @@ report("upload 100 MiB: WriteUpload direct gRPC", upDirect);
 report("upload 100 MiB: WriteUpload gateway gRPC (h2c)", await streamed(clients["gateway gRPC (h2c)"]), upDirect);
 const chunkDirect = await chunked(direct);
 report("upload 100 MiB: WriteUploadChunk direct gRPC", chunkDirect);
+report("upload 100 MiB: WriteUploadChunk gateway gRPC (h2c)", await chunked(clients["gateway gRPC (h2c)"]), chunkDirect);
 report("upload 100 MiB: WriteUploadChunk gateway gRPC-Web (browser path)", await chunked(clients["gateway gRPC-Web (HTTP/1.1)"]), chunkDirect);
 
 // ReadArtifact: the job's largest artifact, read repeatedly up to 100 MiB in all.

@@ -77,7 +77,7 @@ export async function startGateway(backend, { args = [], logFile } = {}) {
   const log = logFile ?? join(mkdtempSync(join(tmpdir(), "primesh-gateway-")), "gateway.log");
   const { process: child, address } = await startListening(
     process.execPath, [gatewayMain, "--backend", backend, "--listen", "127.0.0.1:0", ...args], log, "gateway");
-  return { address, url: `http://${address}`, log, stop: () => stop(child) };
+  return { address, url: `http://${address}`, log, pid: child.pid, stop: () => stop(child) };
 }
 
 /** A box scan (six planes, 1 × 0.8 × 0.6 m) as XYZ text, seeded: the Python client test's. */
