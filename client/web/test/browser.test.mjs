@@ -181,6 +181,16 @@ test("?job=jobs/ID (the URL scripts/demo prints) opens a finished job", { timeou
   }
 });
 
+test("a file that is no point cloud: the job's failure is shown in words", { timeout: 60_000 }, async () => {
+  await chooseFile("notes.xyz", Buffer.from("these are notes, not points\n"));
+  const end = await waitForEnd(page, 30_000);
+  assert.equal(end.state, "failed", end.error);
+  assert.equal(await page.$eval("#job-state", (e) => e.textContent), "FAILED");
+  const shown = await page.$eval("#error", (e) => e.textContent);
+  assert.match(shown, /failed: [A-Za-z]+: .+/);
+  console.log(`shown: ${shown}`);
+});
+
 test("Cancel stops a running job, and the page says so", { timeout: 60_000 }, async () => {
   await chooseFile("box.xyz", boxScan()); // the same file: its upload is already complete
   await page.waitForFunction(() => document.getElementById("job-state").textContent === "RUNNING",
