@@ -16,3 +16,8 @@ set_tests_properties(viewer_browser_test PROPERTIES
   TIMEOUT 180
   SKIP_RETURN_CODE 77
   ENVIRONMENT "PRIMESH_SERVER=$<TARGET_FILE:primesh-server>;PRIMESH_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
+# The viewer's TypeScript, type-checked (esbuild bundles without checking types).
+add_test(NAME viewer_typecheck
+         COMMAND ${PRIMESH_NODE} ${PROJECT_SOURCE_DIR}/client/web/node_modules/typescript/bin/tsc
+                 --noEmit -p ${PROJECT_SOURCE_DIR}/client/web)
+set_tests_properties(viewer_typecheck PROPERTIES TIMEOUT 120)

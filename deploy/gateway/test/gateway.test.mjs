@@ -40,7 +40,7 @@ before(async () => {
 });
 
 after(async () => {
-  await gateway?.stop();
+  assert.equal(await gateway?.stop(), 0, "the gateway should exit 0 on SIGTERM");
   assert.equal(await server?.stop(), 0, "primesh-server should exit 0 on SIGTERM");
 });
 
