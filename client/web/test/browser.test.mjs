@@ -5,7 +5,9 @@
 // that is not blank (pixel statistics of a screenshot), hover highlighting, the mesh.glb that
 // three.js's GLTFLoader + DRACOLoader loaded (one mesh primitive per shape, triangle counts equal
 // to mesh.drc's per-face primitive_id and to GetJobResult), and a download of mesh.drc that
-// draco3d decodes. Screenshots go to $PRIMESH_TEST_ARTIFACTS (default build/test-artifacts/web).
+// draco3d decodes. Then `?job=` opens that job in a new page, a dropped file that holds no points
+// fails in words, and Cancel ends a running job. Screenshots go to $PRIMESH_TEST_ARTIFACTS
+// (default build/test-artifacts/web).
 // Exits 77 (ctest: skipped) where Chromium is not installed.
 import assert from "node:assert/strict";
 import { existsSync, mkdirSync, mkdtempSync, readdirSync, readFileSync, writeFileSync } from "node:fs";
@@ -181,8 +183,19 @@ test("?job=jobs/ID (the URL scripts/demo prints) opens a finished job", { timeou
   }
 });
 
-test("a file that is no point cloud: the job's failure is shown in words", { timeout: 60_000 }, async () => {
-  await chooseFile("notes.xyz", Buffer.from("these are notes, not points\n"));
+// A file dropped on the drop zone, as a user drags one from the desktop.
+async function dropFile(name, text) {
+  await page.evaluate((fileName, content) => {
+    const data = new DataTransfer();
+    data.items.add(new File([content], fileName));
+    const zone = document.getElementById("drop");
+    zone.dispatchEvent(new DragEvent("dragover", { dataTransfer: data, bubbles: true, cancelable: true }));
+    zone.dispatchEvent(new DragEvent("drop", { dataTransfer: data, bubbles: true, cancelable: true }));
+  }, name, text);
+}
+
+test("a dropped file that is no point cloud: the job's failure is shown in words", { timeout: 60_000 }, async () => {
+  await dropFile("notes.xyz", "these are notes, not points\n");
   const end = await waitForEnd(page, 30_000);
   assert.equal(end.state, "failed", end.error);
   assert.equal(await page.$eval("#job-state", (e) => e.textContent), "FAILED");
