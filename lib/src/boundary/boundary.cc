@@ -1,16 +1,21 @@
 #include "primesh/boundary/boundary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
 #include "candidates.h"
 #include "loops.h"
+#include "outline.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/random.h"
 
 namespace primesh::boundary {
 namespace {
+
+// The fallback outline's grid cell, in median ε_k: detection's connectivity bitmap uses 2.
+constexpr double kOutlineCellFactor = 2.0;
 
 // Whether the loop winds once round a periodic direction of the shape's parameter domain (a
 // cylinder's or cone's angle, a torus's either angle, a sphere's longitude).
@@ -45,6 +50,30 @@ bool IsOuter(const detect::Shape& shape, const std::vector<Eigen::Vector3d>& poi
   return area > 0.0;
 }
 
+// The fallback of a plane whose candidates close no loop (internal::PlaneOutline); its loop
+// points carry the median ε and σ of the plane's points.
+std::vector<BoundaryLoop> OutlineLoops(const detect::Plane& plane,
+                                       const internal::ShapePoints& points, int32_t primitive,
+                                       const BoundaryOptions& options) {
+  if (points.size() == 0) return {};
+  auto median = [](std::vector<float> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const float radius = median(points.radius), sigma = median(points.sigma);
+  std::vector<BoundaryLoop> loops;
+  for (internal::OutlineLoop& o :
+       internal::PlaneOutline(plane, points, kOutlineCellFactor, options.min_loop_points)) {
+    const size_t count = o.points.size();
+    loops.push_back({.primitive = primitive,
+                     .outer = o.outer,
+                     .points = std::move(o.points),
+                     .radius = std::vector<float>(count, radius),
+                     .sigma = std::vector<float>(count, sigma)});
+  }
+  return loops;
+}
+
 std::vector<BoundaryLoop> LoopsOf(const cloud::PointCloud& cloud,
                                   const estimate::PointEstimates& estimates,
                                   const detect::Detection& detection, int32_t primitive,
@@ -69,6 +98,9 @@ std::vector<BoundaryLoop> LoopsOf(const cloud::PointCloud& cloud,
     }
     loop.outer = IsOuter(shape, loop.points);
     loops.push_back(std::move(loop));
+  }
+  if (const detect::Plane* plane = std::get_if<detect::Plane>(&shape); plane && loops.empty()) {
+    loops = OutlineLoops(*plane, points, primitive, options);
   }
   return loops;
 }
