@@ -8,6 +8,7 @@
 #include "candidates.h"
 #include "loops.h"
 #include "outline.h"
+#include "primesh/cloud/kd_tree.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/random.h"
 
@@ -50,26 +51,30 @@ bool IsOuter(const detect::Shape& shape, const std::vector<Eigen::Vector3d>& poi
   return area > 0.0;
 }
 
-// The fallback of a plane whose candidates close no loop (internal::PlaneOutline); its loop
-// points carry the median ε and σ of the plane's points.
+// The fallback of a plane whose candidates close no loop (internal::PlaneOutline); each loop
+// point carries the ε and σ of the data point nearest to it, as a candidate carries its own.
 std::vector<BoundaryLoop> OutlineLoops(const detect::Plane& plane,
                                        const internal::ShapePoints& points, int32_t primitive,
                                        const BoundaryOptions& options) {
   if (points.size() == 0) return {};
-  auto median = [](std::vector<float> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const float radius = median(points.radius), sigma = median(points.sigma);
+  std::vector<Eigen::Vector3f> positions(points.size());
+  for (size_t k = 0; k < points.size(); ++k) positions[k] = points.position[k].cast<float>();
+  const cloud::KdTree tree(positions);
+  std::vector<cloud::Neighbor> nearest;
   std::vector<BoundaryLoop> loops;
   for (internal::OutlineLoop& o :
        internal::PlaneOutline(plane, points, kOutlineCellFactor, options.min_loop_points)) {
-    const size_t count = o.points.size();
-    loops.push_back({.primitive = primitive,
-                     .outer = o.outer,
-                     .points = std::move(o.points),
-                     .radius = std::vector<float>(count, radius),
-                     .sigma = std::vector<float>(count, sigma)});
+    BoundaryLoop loop{.primitive = primitive,
+                      .outer = o.outer,
+                      .points = std::move(o.points),
+                      .radius = {},
+                      .sigma = {}};
+    for (const Eigen::Vector3d& p : loop.points) {
+      tree.Knn(p.cast<float>(), 1, nearest);
+      loop.radius.push_back(points.radius[nearest[0].index]);
+      loop.sigma.push_back(points.sigma[nearest[0].index]);
+    }
+    loops.push_back(std::move(loop));
   }
   return loops;
 }
