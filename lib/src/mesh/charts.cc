@@ -21,7 +21,7 @@ double Wrap(double angle, double ref) {
 }  // namespace
 
 std::optional<Chart> Chart::For(const detect::Shape& shape,
-                                const Eigen::Vector3d& sphere_centre_direction) {
+                                const Eigen::Vector3d& region_direction) {
   Chart c;
   c.type_ = detect::TypeOf(shape);
   if (const auto* p = std::get_if<detect::Plane>(&shape)) {
@@ -30,7 +30,7 @@ std::optional<Chart> Chart::For(const detect::Shape& shape,
   } else if (const auto* s = std::get_if<detect::Sphere>(&shape)) {
     c.origin_ = s->center;
     c.radius_ = s->radius;
-    c.axis_ = sphere_centre_direction.normalized();
+    c.axis_ = region_direction.normalized();
   } else if (const auto* y = std::get_if<detect::Cylinder>(&shape)) {
     c.origin_ = y->axis_point;
     c.axis_ = y->axis.normalized();
@@ -42,6 +42,21 @@ std::optional<Chart> Chart::For(const detect::Shape& shape,
     c.sine_ = std::sin(k->half_angle);
     c.cosine_ = std::cos(k->half_angle);
     c.periodic_ = true;
+  } else if (const auto* t = std::get_if<detect::Torus>(&shape)) {
+    c.origin_ = t->center;
+    c.axis_ = t->axis.normalized();
+    c.radius_ = t->major_radius;
+    c.minor_ = t->minor_radius;
+    c.periodic_ = true;
+    // The angle about the axis is measured from the region's direction, so that a region short
+    // of a full ring never meets the cut at ±π.
+    Frame(c.axis_, c.e1_, c.e2_);
+    const Eigen::Vector3d d = region_direction - region_direction.dot(c.axis_) * c.axis_;
+    if (d.norm() > 1e-9) {
+      c.e1_ = d.normalized();
+      c.e2_ = c.axis_.cross(c.e1_);
+    }
+    return c;
   } else {
     return std::nullopt;
   }
@@ -70,6 +85,12 @@ Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
       const double l = std::max(0.0, h * cosine_ + r * sine_);
       return {std::atan2(q.dot(e2_), q.dot(e1_)), l};
     }
+    case detect::ShapeType::kTorus: {
+      const double theta = std::atan2(q.dot(e2_), q.dot(e1_));
+      const Eigen::Vector3d radial = std::cos(theta) * e1_ + std::sin(theta) * e2_;
+      const Eigen::Vector3d w = q - radius_ * radial;
+      return {std::atan2(w.dot(axis_), w.dot(radial)), theta};
+    }
     default:
       return {0, 0};
   }
@@ -83,6 +104,8 @@ Eigen::Vector2d Chart::ToPlane(const Eigen::Vector2d& raw) const {
       const double beta = raw.x() * sine_;
       return {raw.y() * std::cos(beta), raw.y() * std::sin(beta)};
     }
+    case detect::ShapeType::kTorus:
+      return {minor_ * raw.x(), radius_ * raw.y()};
     default:
       return raw;
   }
@@ -96,6 +119,8 @@ Eigen::Vector2d Chart::FromPlane(const Eigen::Vector2d& xy, double angle_ref) co
       const double beta = Wrap(std::atan2(xy.y(), xy.x()), angle_ref * sine_);
       return {beta / sine_, xy.norm()};
     }
+    case detect::ShapeType::kTorus:
+      return {xy.x() / minor_, xy.y() / radius_};
     default:
       return xy;
   }
@@ -118,6 +143,11 @@ Eigen::Vector3d Chart::ToSurface(const Eigen::Vector2d& raw) const {
     case detect::ShapeType::kCone:
       return origin_ + raw.y() * (cosine_ * axis_ +
                                   sine_ * (std::cos(raw.x()) * e1_ + std::sin(raw.x()) * e2_));
+    case detect::ShapeType::kTorus: {
+      const Eigen::Vector3d radial = std::cos(raw.y()) * e1_ + std::sin(raw.y()) * e2_;
+      return origin_ + radius_ * radial +
+             minor_ * (std::cos(raw.x()) * radial + std::sin(raw.x()) * axis_);
+    }
     default:
       return origin_;
   }

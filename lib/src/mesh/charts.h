@@ -1,7 +1,11 @@
 // 2D charts of the shapes, in which regions are triangulated: a plane's frame, the unrolled
 // cylinder, the developed cone (both isometries; their angle is periodic and a band is cut along
-// a seam), and a stereographic chart of the sphere about a region's centre (conformal, so good
-// triangles stay good; no seam, the pole of the projection lies outside the region).
+// a seam), a stereographic chart of the sphere about a region's centre (conformal, so good
+// triangles stay good; no seam, the pole of the projection lies outside the region), and the
+// torus's angles (tube angle ψ periodic like a cylinder's, the angle θ about the axis from the
+// region's direction; (minor · ψ, major · θ) stretches lengths along θ by (R + r·cos ψ) / R, so
+// triangles on an elbow of R = 3r stay within a factor 4/3 of their shape; a region that goes
+// all the way round the axis is not supported).
 #ifndef PRIMESH_SRC_MESH_CHARTS_H_
 #define PRIMESH_SRC_MESH_CHARTS_H_
 
@@ -15,14 +19,15 @@ namespace primesh::mesh::internal {
 
 class Chart {
  public:
-  // nullopt for a shape type without a chart here (the torus).
+  // `region_direction`: from a sphere's or torus's centre towards the region.
   static std::optional<Chart> For(const detect::Shape& shape,
-                                  const Eigen::Vector3d& sphere_centre_direction);
+                                  const Eigen::Vector3d& region_direction);
 
-  // True when Raw().x() is an angle of period 2π (cylinder, cone).
+  // True when Raw().x() is an angle of period 2π (cylinder, cone, torus: its tube angle).
   bool periodic() const { return periodic_; }
   // The raw coordinates of p's projection: (angle, height) on a cylinder, (angle, distance from
-  // the apex) on a cone, the chart's plane coordinates otherwise.
+  // the apex) on a cone, (tube angle, angle about the axis) on a torus, the chart's plane
+  // coordinates otherwise.
   Eigen::Vector2d Raw(const Eigen::Vector3d& p) const;
   // Raw coordinates (the angle unwrapped by the caller) to the plane the triangulation sees.
   Eigen::Vector2d ToPlane(const Eigen::Vector2d& raw) const;
@@ -34,7 +39,7 @@ class Chart {
   detect::ShapeType type_ = detect::ShapeType::kPlane;
   bool periodic_ = false;
   Eigen::Vector3d origin_, axis_, e1_, e2_;
-  double radius_ = 0, sine_ = 0, cosine_ = 0;
+  double radius_ = 0, minor_ = 0, sine_ = 0, cosine_ = 0;
 };
 
 }  // namespace primesh::mesh::internal

@@ -279,6 +279,14 @@ struct ShapeMesher {
       }
       direction = area.normalized();
     }
+    if (const auto* t = std::get_if<detect::Torus>(&shape)) {
+      Vector3d mean = Vector3d::Zero();
+      size_t count = 0;
+      for (const Boundary* b : boundaries) {
+        for (const Vector3d& p : b->points) mean += p - t->center, ++count;
+      }
+      if (count > 0) direction = mean / static_cast<double>(count);
+    }
     std::optional<Chart> chart = Chart::For(shape, direction);
     if (!chart) {
       for (size_t k = 0; k < boundaries.size(); ++k) {

@@ -141,6 +141,57 @@ TEST(MeshTest, CylinderOnAPlaneHasNoCracksAtItsFoot) {
   }
 }
 
+// A quarter elbow: the torus of major radius 0.9 and minor 0.3 between the angles 0 and π/2
+// about its axis, a band with two loops round the tube.
+TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {
+  const Eigen::Vector3d center(0, 0, 0), axis(0, 0, 1);
+  const double major = 0.9, minor = 0.3;
+  const testing::LabeledCloud full = testing::SampleTorus(center, axis, major, minor, 40000, 5);
+  testing::LabeledCloud elbow;
+  for (size_t k = 0; k < full.size(); ++k) {
+    const Eigen::Vector3f& p = full.cloud.positions[k];
+    const double theta = std::atan2(p.y(), p.x());
+    if (theta < 0.0 || theta > M_PI / 2) continue;
+    elbow.cloud.positions.push_back(p);
+    elbow.true_normals.push_back(full.true_normals[k]);
+    elbow.true_sigma.push_back(full.true_sigma[k]);
+    elbow.label.push_back(0);
+    elbow.is_outlier.push_back(0);
+  }
+  const Truth t = boundary_test::Prepare(std::move(elbow),
+                                         {detect::Torus{center, axis, major, minor}}, 0.002, 6);
+  const MeshResult m = Mesh(t);
+  EXPECT_EQ(m.regions, 1u);
+  EXPECT_EQ(m.skipped_regions, 0u);
+  ASSERT_GT(m.mesh.faces.size(), 100u);
+  const MeshChecks& c = m.checks;
+  EXPECT_TRUE(c.edge_manifold);
+  EXPECT_TRUE(c.consistently_oriented);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  // Vertices on the torus; triangle centroids within the chordal tolerance of it.
+  auto torus_distance = [&](const Eigen::Vector3d& p) {
+    return std::abs(std::hypot(p.head<2>().norm() - major, p.z()) - minor);
+  };
+  double worst_vertex = 0.0, worst_centroid = 0.0, area = 0.0;
+  for (const auto& f : m.mesh.faces) {
+    const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = m.mesh.vertices[f[1]];
+    const Eigen::Vector3d& d = m.mesh.vertices[f[2]];
+    for (const Eigen::Vector3d* v : {&a, &b, &d})
+      worst_vertex = std::max(worst_vertex, torus_distance(*v));
+    worst_centroid = std::max(worst_centroid, torus_distance((a + b + d) / 3.0));
+    area += 0.5 * (b - a).cross(d - a).norm();
+  }
+  EXPECT_LT(worst_vertex, 0.01);
+  EXPECT_LT(worst_centroid, 0.02);
+  // The quarter torus's area is π² R r (a quarter of 4π² R r), less the band the loops leave
+  // at its two ends.
+  const double quarter = M_PI * M_PI * major * minor;
+  EXPECT_GT(area, 0.8 * quarter);
+  EXPECT_LT(area, 1.02 * quarter);
+}
+
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {
   MeshOptions bad;
   bad.min_angle_degrees = 40;
