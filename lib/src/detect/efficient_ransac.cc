@@ -203,6 +203,17 @@ class Detector {
   // `known_best`: the candidate's connected score was already found the best known one; skip the
   // comparison with the runner-up.
   absl::StatusOr<bool> Extract(size_t best, bool known_best = false);
+  // Refit(shape) by least squares on the working-set points `members`.
+  std::optional<Shape> RefitOn(const Shape& shape, std::span<const uint32_t> members) const {
+    std::vector<Eigen::Vector3d> p, n;
+    p.reserve(members.size());
+    n.reserve(members.size());
+    for (uint32_t i : members) {
+      p.push_back(ws_.position[i]);
+      n.push_back(ws_.normal[i]);
+    }
+    return Refit(shape, p, n);
+  }
   // The candidate whose exact (connected) score, computed by a failed Extract(), is highest.
   std::optional<size_t> BestExact() const;
   // The best candidate when §4.1's rule says it is time to extract it.
@@ -423,12 +434,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
   // Refit on the connected support, then take the support of the refitted shape (§4.5).
   for (int pass = 0; pass < 2 && support.size() >= min_support_; ++pass) {
-    std::vector<Eigen::Vector3d> p, n;
-    for (uint32_t i : support) {
-      p.push_back(ws_.position[i]);
-      n.push_back(ws_.normal[i]);
-    }
-    const std::optional<Shape> refit = Refit(shape, p, n);
+    const std::optional<Shape> refit = RefitOn(shape, support);
     if (!refit) break;
     std::vector<uint32_t> refit_support = ConnectedSupport(*refit);
     if (refit_support.size() < support.size()) break;
@@ -466,12 +472,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     for (uint32_t i = 0; i < ws_.size(); ++i) {
       if (label_[i] == static_cast<int32_t>(s)) both.push_back(i);
     }
-    std::vector<Eigen::Vector3d> p, n;
-    for (uint32_t i : both) {
-      p.push_back(ws_.position[i]);
-      n.push_back(ws_.normal[i]);
-    }
-    const std::optional<Shape> joint = Refit(shape, p, n);
+    const std::optional<Shape> joint = RefitOn(shape, both);
     if (!joint) continue;
     std::vector<uint32_t> supported;
     for (uint32_t i : both) {
