@@ -51,7 +51,7 @@ bool IsOuter(const detect::Shape& shape, const std::vector<Eigen::Vector3d>& poi
   return area > 0.0;
 }
 
-// The fallback of a plane whose candidates close no loop (internal::PlaneOutline); each loop
+// The fallback of a plane whose candidates close no outer loop (internal::PlaneOutline); each loop
 // point carries the ε and σ of the data point nearest to it, as a candidate carries its own.
 std::vector<BoundaryLoop> OutlineLoops(const detect::Plane& plane,
                                        const internal::ShapePoints& points, int32_t primitive,
@@ -104,7 +104,10 @@ std::vector<BoundaryLoop> LoopsOf(const cloud::PointCloud& cloud,
     loop.outer = IsOuter(shape, loop.points);
     loops.push_back(std::move(loop));
   }
-  if (const detect::Plane* plane = std::get_if<detect::Plane>(&shape); plane && loops.empty()) {
+  // Without an outer loop a plane has no region (holes alone bound nothing).
+  const bool outer =
+      std::any_of(loops.begin(), loops.end(), [](const BoundaryLoop& l) { return l.outer; });
+  if (const detect::Plane* plane = std::get_if<detect::Plane>(&shape); plane && !outer) {
     loops = OutlineLoops(*plane, points, primitive, options);
   }
   return loops;

@@ -1,10 +1,11 @@
-// Internal to boundary: the fallback loops of a plane whose boundary candidates close no loop.
+// Internal to boundary: the fallback loops of a plane whose boundary candidates close no outer
+// loop.
 // On a cluttered real scan a large plane's boundary runs through occlusion shadows and scan-line
-// gaps wider than the candidates' link radius, so §2.3's flooding finds no closed path and the
-// plane would get no region at all (the floor and the ceiling of a room scanned from one
-// station). Its points still cover the region: the outline of their occupancy grid in the
-// plane, closed by construction, stands in for the loops; the optimisation then fits it to the
-// data like any other loop.
+// gaps wider than the candidates' link radius, so §2.3's flooding finds no closed outer path (at
+// most a hole) and the plane would get no region at all (the floor and the ceiling of a room
+// scanned from one station). Its points still cover the region: the outline of their occupancy grid
+// in the plane, closed by construction, stands in for the loops; the optimisation then fits it to
+// the data like any other loop.
 #ifndef PRIMESH_BOUNDARY_OUTLINE_H_
 #define PRIMESH_BOUNDARY_OUTLINE_H_
 
