@@ -36,8 +36,9 @@ class SceneBuilder {
 
   const Scene& scene() const { return scene_; }
 
-  BenchmarkScene Finish(std::string name, LabeledCloud points) {
-    return {std::move(name), std::move(points), std::move(shapes_), std::move(scene_)};
+  BenchmarkScene Finish(std::string name, LabeledCloud points, Sensor sensor) {
+    return {std::move(name), std::move(points), std::move(shapes_), std::move(scene_),
+            std::move(sensor)};
   }
 
  private:
@@ -46,8 +47,8 @@ class SceneBuilder {
 };
 
 // The angular steps that give about `target` points: N ∝ 1 / (Δazimuth · Δelevation), measured
-// on a noise-free pilot scan at a coarse step.
-LabeledCloud ScanTerrestrialToCount(const Scene& scene, TerrestrialScanner scanner, size_t target,
+// on a noise-free pilot scan at a coarse step. `scanner` is left with the steps used.
+LabeledCloud ScanTerrestrialToCount(const Scene& scene, TerrestrialScanner& scanner, size_t target,
                                     uint64_t seed) {
   TerrestrialScanner pilot = scanner;
   pilot.azimuth_step = pilot.elevation_step = 0.01;
@@ -60,7 +61,7 @@ LabeledCloud ScanTerrestrialToCount(const Scene& scene, TerrestrialScanner scann
 }
 
 // As above for a mobile scan, scaling line spacing and profile step together.
-LabeledCloud ScanMobileToCount(const Scene& scene, MobileScanner scanner, size_t target,
+LabeledCloud ScanMobileToCount(const Scene& scene, MobileScanner& scanner, size_t target,
                                uint64_t seed) {
   MobileScanner pilot = scanner;
   const double ratio = scanner.line_spacing / scanner.profile_step;
@@ -239,7 +240,7 @@ BenchmarkScene IndoorRoomScene(size_t points, uint64_t seed) {
                              .noise = {.sigma = 0.001, .sigma_per_range = 0.0002},
                              .mixed = {.probability = 0.3, .min_jump = 0.05}};
   LabeledCloud scan = ScanTerrestrialToCount(b.scene(), scanner, points, seed);
-  return b.Finish("room", std::move(scan));
+  return b.Finish("room", std::move(scan), scanner);
 }
 
 BenchmarkScene StreetFacadeScene(size_t points, uint64_t seed) {
@@ -256,7 +257,7 @@ BenchmarkScene StreetFacadeScene(size_t points, uint64_t seed) {
                         .mixed = {.probability = 0.3, .min_jump = 0.1},
                         .registration = {.translation_sigma = 0.01, .rotation_sigma = 0.0005}};
   LabeledCloud scan = ScanMobileToCount(b.scene(), scanner, points, seed);
-  return b.Finish("facade", std::move(scan));
+  return b.Finish("facade", std::move(scan), scanner);
 }
 
 BenchmarkScene CadPartScene(size_t points, double noise_fraction, uint64_t seed) {
@@ -266,7 +267,7 @@ BenchmarkScene CadPartScene(size_t points, double noise_fraction, uint64_t seed)
   LabeledCloud part = SampleScene(b.scene(), points, seed);
   const Eigen::AlignedBox3f box = part.cloud.BoundingBox();
   AddNormalNoise(part, noise_fraction * box.diagonal().norm(), seed + 1);
-  return b.Finish("cad_part", std::move(part));
+  return b.Finish("cad_part", std::move(part), AreaSampling{points});
 }
 
 BenchmarkScene PipeRackScene(size_t points, uint64_t seed) {
@@ -280,7 +281,35 @@ BenchmarkScene PipeRackScene(size_t points, uint64_t seed) {
                              .noise = {.sigma = 0.002, .sigma_per_range = 0.0001},
                              .mixed = {.probability = 0.3, .min_jump = 0.05}};
   LabeledCloud scan = ScanTerrestrialToCount(b.scene(), scanner, points, seed);
-  return b.Finish("pipe_rack", std::move(scan));
+  return b.Finish("pipe_rack", std::move(scan), scanner);
+}
+
+LabeledCloud NoiseFreeReference(const BenchmarkScene& scene, double density, uint64_t seed) {
+  struct Cast {
+    const Scene& scene;
+    double density;
+    uint64_t seed;
+    LabeledCloud operator()(const AreaSampling& s) const {
+      const auto count = static_cast<size_t>(std::llround(density * density * s.points));
+      return SampleScene(scene, count, seed);
+    }
+    LabeledCloud operator()(TerrestrialScanner s) const {
+      s.azimuth_step /= density;
+      s.elevation_step /= density;
+      s.noise = {};
+      s.mixed = {};
+      return ScanTerrestrial(scene, s, seed);
+    }
+    LabeledCloud operator()(MobileScanner s) const {
+      s.line_spacing /= density;
+      s.profile_step /= density;
+      s.noise = {};
+      s.mixed = {};
+      s.registration = {};
+      return ScanMobile(scene, s, seed);
+    }
+  };
+  return std::visit(Cast{scene.scene, std::max(1.0, density), seed}, scene.sensor);
 }
 
 }  // namespace primesh::testing

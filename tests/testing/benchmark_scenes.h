@@ -8,26 +8,40 @@
 //   Detect(room.points.cloud, …);  ScoreDetection(room.points.label, room.shapes, …);
 //
 // `points` is a target: the scanners' angular steps are scaled from a pilot scan so that the scan
-// has about that many points (within a few per cent); any count from about 50k to 1M works. Units
-// are metres, except for the CAD part (millimetres).
+// has about that many points (within a few per cent); any count from about 50k to 2M works. Units
+// are metres, except for the CAD part (millimetres). NoiseFreeReference casts the same sensor again
+// without noise and denser, for scoring a surface against what the sensor could see:
+//
+//   LabeledCloud truth = NoiseFreeReference(room, /*density=*/2.0, /*seed=*/1);  // ~4× the rays
 #ifndef PRIMESH_TESTS_TESTING_BENCHMARK_SCENES_H_
 #define PRIMESH_TESTS_TESTING_BENCHMARK_SCENES_H_
 
 #include <cstdint>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "tests/testing/analytic_scene.h"
 #include "tests/testing/evaluation.h"
 #include "tests/testing/generators.h"
+#include "tests/testing/scanner.h"
 
 namespace primesh::testing {
+
+// A scene sampled uniformly by area on every surface (hidden ones too), then noised.
+struct AreaSampling {
+  size_t points = 0;
+};
+
+// The sensor that made a scene's points, with the steps it finally used.
+using Sensor = std::variant<AreaSampling, TerrestrialScanner, MobileScanner>;
 
 struct BenchmarkScene {
   std::string name;
   LabeledCloud points;
   std::vector<TrueShape> shapes;  // shapes[i].label == i
   Scene scene;
+  Sensor sensor = AreaSampling{};
 };
 
 // A 10 × 8 × 3 m room (floor, ceiling, four walls, one with a window and one with a door opening),
@@ -54,6 +68,13 @@ BenchmarkScene CadPartScene(size_t points, double noise_fraction, uint64_t seed)
 // and the ground, scanned from one terrestrial station at 7 m: range noise 2 mm + 0.1 mm/m, mixed
 // pixels with probability 0.3.
 BenchmarkScene PipeRackScene(size_t points, uint64_t seed);
+
+// What the scene's sensor could see, without noise: the same station or trajectory cast again
+// with `density` (≥ 1) times the rays per unit of angle and of travel in each direction (about
+// density² × the points, more where the scan lost returns to mixed pixels), with no noise, no
+// mixed pixels and no registration error; for an area-sampled scene, density² × the points
+// sampled on every face. Labels and true normals as in a scan, true σ 0, no outliers.
+LabeledCloud NoiseFreeReference(const BenchmarkScene& scene, double density, uint64_t seed);
 
 }  // namespace primesh::testing
 

@@ -40,5 +40,47 @@ TEST(BenchmarkScenesTest, CadPartNoiseIsTwoPercentOfTheDiagonal) {
   EXPECT_NEAR(part.points.true_sigma.front(), 0.02 * diagonal, 0.0005 * diagonal);
 }
 
+// The reference lies exactly on the true surfaces, denser than the scan, over the same part of the
+// scene: every shape the scan saw is in it.
+void ExpectNoiseFreeReference(const BenchmarkScene& s) {
+  SCOPED_TRACE(s.name);
+  const LabeledCloud reference = NoiseFreeReference(s, 2.0, 5);
+  EXPECT_GT(reference.size(), 3 * s.points.size());
+  EXPECT_LT(reference.size(), 5 * s.points.size());
+  std::vector<size_t> scan_count(s.shapes.size(), 0), reference_count(s.shapes.size(), 0);
+  for (int label : s.points.label) {
+    if (label >= 0) ++scan_count[label];
+  }
+  for (size_t k = 0; k < reference.size(); ++k) {
+    const int label = reference.label[k];
+    ASSERT_GE(label, 0);  // no mixed pixels
+    ++reference_count[label];
+    const detect::Shape& shape = s.shapes[label].shape;
+    const Eigen::Vector3d p = reference.cloud.positions[k].cast<double>();
+    double distance = 0.0;
+    if (const auto* plane = std::get_if<detect::Plane>(&shape)) {
+      distance = std::abs(plane->normal.dot(p) + plane->d);
+    } else if (const auto* sphere = std::get_if<detect::Sphere>(&shape)) {
+      distance = std::abs((p - sphere->center).norm() - sphere->radius);
+    } else if (const auto* cylinder = std::get_if<detect::Cylinder>(&shape)) {
+      const Eigen::Vector3d d = p - cylinder->axis_point;
+      distance = std::abs((d - d.dot(cylinder->axis) * cylinder->axis).norm() - cylinder->radius);
+    } else {
+      continue;  // cones and tori: covered by the ray-intersection tests
+    }
+    ASSERT_LT(distance, 1e-4 * (1.0 + p.norm())) << s.shapes[label].name;
+  }
+  for (size_t i = 0; i < s.shapes.size(); ++i) {
+    if (scan_count[i] >= 50) EXPECT_GT(reference_count[i], 2 * scan_count[i]) << s.shapes[i].name;
+  }
+}
+
+TEST(BenchmarkScenesTest, NoiseFreeReferenceCastsTheSameSensorDenserAndWithoutNoise) {
+  ExpectNoiseFreeReference(IndoorRoomScene(30'000, 1));
+  ExpectNoiseFreeReference(StreetFacadeScene(30'000, 1));
+  ExpectNoiseFreeReference(PipeRackScene(30'000, 1));
+  ExpectNoiseFreeReference(CadPartScene(30'000, 0.02, 1));
+}
+
 }  // namespace
 }  // namespace primesh::testing
