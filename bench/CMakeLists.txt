@@ -29,3 +29,23 @@ endif()
 # Boundary curves through the pipeline on parts with known edges (a plain program).
 add_executable(curves_bench curves_bench.cc)
 target_link_libraries(curves_bench PRIVATE primesh::pipeline primesh::testing)
+
+# scripts/bench: a simulated scene written to files (cloud, true labels, noise-free reference,
+# true shapes), and CGAL's Efficient RANSAC and region growing on a cloud file (peers outside the
+# library).
+add_executable(export_scene export_scene.cc)
+target_link_libraries(export_scene PRIVATE primesh::export primesh::io primesh::testing
+                      nlohmann_json::nlohmann_json)
+add_executable(cgal_peers cgal_peers.cc)
+target_link_libraries(cgal_peers PRIVATE primesh::detect primesh::io nlohmann_json::nlohmann_json
+                      CGAL::CGAL)
+target_include_directories(cgal_peers PRIVATE ${PROJECT_SOURCE_DIR})
+if(TARGET CGAL::TBB_support)
+  target_link_libraries(cgal_peers PRIVATE CGAL::TBB_support)
+endif()
+
+# Micro-benchmarks of the hot loops (k-NN batches, candidate scoring, CDT of a region); they use
+# the detect and mesh modules' internal headers.
+add_executable(hot_loops_bench hot_loops_bench.cc)
+target_link_libraries(hot_loops_bench PRIVATE primesh::detect primesh::mesh primesh::cloud
+                      primesh::testing benchmark::benchmark)

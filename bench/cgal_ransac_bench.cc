@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "bench/cgal_ransac.h"
 #include "bench/scene_runs.h"
 #include "oneapi/tbb/global_control.h"
 #include "tests/testing/benchmark_scenes.h"
@@ -70,15 +71,6 @@ CgalNormals EstimateNormals(const cloud::PointCloud& cloud) {
   return out;
 }
 
-detect::ShapeType TypeOf(const EfficientRansac::Shape* shape) {
-  namespace sd = CGAL::Shape_detection;
-  if (dynamic_cast<const sd::Plane<Traits>*>(shape)) return detect::ShapeType::kPlane;
-  if (dynamic_cast<const sd::Sphere<Traits>*>(shape)) return detect::ShapeType::kSphere;
-  if (dynamic_cast<const sd::Cylinder<Traits>*>(shape)) return detect::ShapeType::kCylinder;
-  if (dynamic_cast<const sd::Cone<Traits>*>(shape)) return detect::ShapeType::kCone;
-  return detect::ShapeType::kTorus;
-}
-
 // One Efficient RANSAC run with global ε and cluster ε given as fractions of the bounding-box
 // diagonal.
 SceneRun RunRansac(const testing::BenchmarkScene& scene, PwnVector& points, size_t min_points,
@@ -90,23 +82,12 @@ SceneRun RunRansac(const testing::BenchmarkScene& scene, PwnVector& points, size
                .min_support = min_points};
   const auto start = std::chrono::steady_clock::now();
   EfficientRansac ransac;
-  ransac.set_input(points);
-  ransac.add_shape_factory<CGAL::Shape_detection::Plane<Traits>>();
-  ransac.add_shape_factory<CGAL::Shape_detection::Sphere<Traits>>();
-  ransac.add_shape_factory<CGAL::Shape_detection::Cylinder<Traits>>();
-  ransac.add_shape_factory<CGAL::Shape_detection::Cone<Traits>>();
-  ransac.add_shape_factory<CGAL::Shape_detection::Torus<Traits>>();
-  EfficientRansac::Parameters parameters;
-  parameters.probability = 0.01;
-  parameters.min_points = min_points;
-  parameters.epsilon = epsilon_fraction * diagonal;
-  parameters.cluster_epsilon = cluster_fraction * diagonal;
-  parameters.normal_threshold = 0.9;  // CGAL's default, about primesh's 25°
-  ransac.detect(parameters);
+  DetectAllTypes(ransac, points, min_points, epsilon_fraction * diagonal,
+                 cluster_fraction * diagonal);
   run.labels.assign(points.size(), -1);
   for (const auto& shape : ransac.shapes()) {
     const auto id = static_cast<int32_t>(run.types.size());
-    run.types.push_back(TypeOf(shape.get()));
+    run.types.push_back(CgalShapeType<Traits>(shape.get()));
     for (size_t i : shape->indices_of_assigned_points()) run.labels[std::get<2>(points[i])] = id;
   }
   run.detect_seconds = SecondsSince(start);
