@@ -213,32 +213,45 @@ def mesh_metrics(vertices, faces, reference, diagonal, taus=(0.005, 0.01), seed=
 # ---------------------------------------------------------------- curves
 
 
-def true_edges(reference, labels, k=32, offset=0.5, chunk=400_000):
+def true_edges(reference, labels, normals, k=32, max_gap_degrees=120.0, chunk=300_000):
     """Samples of the noise-free reference on the true edges: a reference point is on one when
     one of its k nearest reference neighbours has another true label (an intersection or a
     crease between shapes, or an occlusion boundary in front of another shape), or when its
-    same-label neighbours lie to one side of it (the centroid farther than `offset` × their mean
-    distance: the visible surface ends there, at a hole, an outline or an occlusion). Returns the
-    edge points and the reference's median spacing (the resolution of these samples)."""
+    same-label neighbours, seen in its tangent plane (the true normal), leave an angular gap wider
+    than max_gap_degrees: the visible surface ends there (a hole, an outline, an occlusion, the
+    scanner's blind spot). The gap test, unlike a centroid test, holds on the strongly
+    anisotropic grids of a scan. Returns the edge points and the reference's median spacing (the
+    resolution of these samples)."""
     tree = cKDTree(reference)
     edge = np.zeros(len(reference), bool)
     spacing = []
     for start in range(0, len(reference), chunk):
         q = reference[start:start + chunk]
-        lq = labels[start:start + chunk]
+        lq, nq = labels[start:start + chunk], normals[start:start + chunk]
         d, idx = tree.query(q, k=k + 1, workers=2)
         d, idx = d[:, 1:], idx[:, 1:]
         same = labels[idx] == lq[:, None]
-        w = same.astype(np.float64)
-        centroid = (reference[idx] * w[..., None]).sum(1) / np.maximum(w.sum(1), 1)[:, None]
-        mean_d = (d * w).sum(1) / np.maximum(w.sum(1), 1)
-        one_sided = np.linalg.norm(centroid - q, axis=1) > offset * np.maximum(mean_d, 1e-12)
+        # A tangent basis per point.
+        helper = np.where(np.abs(nq[:, [0]]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]])
+        u = np.cross(nq, helper)
+        u /= np.maximum(np.linalg.norm(u, axis=1), 1e-30)[:, None]
+        v = np.cross(nq, u)
+        off = reference[idx] - q[:, None, :]
+        angle = np.arctan2((off * v[:, None, :]).sum(2), (off * u[:, None, :]).sum(2))
+        angle = np.sort(np.where(same, angle, np.inf), axis=1)
+        count = same.sum(1)
+        first = angle[:, 0]
+        last = np.take_along_axis(angle, np.maximum(count - 1, 0)[:, None], 1)[:, 0]
+        inner = np.diff(np.where(np.isinf(angle), np.nan, angle), axis=1)
+        gap = np.maximum(np.nan_to_num(np.nanmax(np.where(np.isnan(inner), -1, inner), axis=1),
+                                       nan=0), first + 2 * np.pi - last)
+        one_sided = (count < 3) | (gap > np.radians(max_gap_degrees))
         edge[start:start + chunk] = ~same.all(1) | one_sided
         spacing.append(d[:, 0])
     return reference[edge], float(np.median(np.concatenate(spacing)))
 
 
-def curve_metrics(curves, edge_points, sigma, diagonal, detection, n_primitives):
+def curve_metrics(curves, edge_points, sigma, diagonal, detection):
     """Distances of the optimised curve points to the nearest true-edge sample (p50 / p95 in σ
     and in diagonals), and the fraction of evaluated true shapes whose matched detected shape
     has an outer loop."""

@@ -166,11 +166,7 @@ def simulated_case(name, export_args, opts, args, poisson_depth):
     ref_xyz, ref_labels = ev.xyz(ref), ref["vertex"]["label"]
     v, f, ids = primesh_mesh(f"{work}/primesh")
     ours["mesh_metrics"] = ev.mesh_metrics(v, f, ref_xyz, diag, TAUS)
-    edges, spacing = ev.true_edges(ref_xyz, ref_labels)
-    curves = ev.load_json(f"{work}/primesh/curves.json")["curves"]
-    ours["curve_metrics"] = ev.curve_metrics(curves, edges, sigma, diag, det, len(types))
-    ours["curve_metrics"].update({"edge_samples": int(len(edges)),
-                                  "reference_spacing_diag": spacing / diag})
+    ours["curve_metrics"] = score_curves(work, ref, sigma, diag, det)
     picture = os.path.join(args.results, f"{name}_primesh.png")
     ev.render_mesh(picture, v, f, ids, f"primesh: {name} ({len(f)} triangles)",
                    clip_top=name.startswith("room"))
@@ -212,6 +208,38 @@ def simulated_case(name, export_args, opts, args, poisson_depth):
         result["open3d_poisson"] = poisson(args, cloud, f"{work}/poisson", poisson_depth,
                                            ref_xyz, diag, name)
     return result
+
+
+def score_curves(work, ref, sigma, diag, detection):
+    v = ref["vertex"]
+    normals = np.stack([v["nx"], v["ny"], v["nz"]], 1).astype(np.float64)
+    edges, spacing = ev.true_edges(ev.xyz(ref), v["label"], normals)
+    curves = ev.load_json(f"{work}/primesh/curves.json")["curves"]
+    out = ev.curve_metrics(curves, edges, sigma, diag, detection)
+    out.update({"edge_samples": int(len(edges)), "reference_spacing_diag": spacing / diag})
+    return out
+
+
+def rescore_curves(args):
+    """Recomputes the curve metrics of finished simulated cases from their work directories
+    (for a change of the true-edge definition without running the programs again)."""
+    for path in sorted(os.listdir(args.results)):
+        if not path.endswith(".json"):
+            continue
+        result = ev.load_json(os.path.join(args.results, path))
+        work = os.path.join(args.work, result.get("case", ""))
+        if result.get("kind") != "simulated" or result["primesh"].get("rc") != 0:
+            continue
+        scene = ev.load_json(f"{work}/scene.json")
+        true_labels = ev.read_ply(f"{work}/labels.ply")["vertex"]["label"]
+        labels, types = primesh_detection(f"{work}/primesh")
+        det = ev.score_detection(true_labels, [s["type"] for s in scene["shapes"]], labels, types,
+                                 result["primesh"]["report"]["detection"]["min_support"])
+        result["primesh"]["curve_metrics"] = score_curves(
+            work, ev.read_ply(f"{work}/reference.ply"), scene["sigma"], scene["diagonal"], det)
+        with open(os.path.join(args.results, path), "w") as f:
+            json.dump(result, f, indent=1, default=float)
+        print(f"[{result['case']}] curves rescored", flush=True)
 
 
 def poisson(args, cloud, pdir, depth, ref_xyz, diag, name):
@@ -302,7 +330,12 @@ def main():
     p.add_argument("--build", default=os.path.join(ROOT, "build"))
     p.add_argument("--work", default="/tmp/primesh-bench")
     p.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
+    p.add_argument("--rescore-curves", action="store_true",
+                   help="only recompute the curve metrics of the results from the work directory")
     args = p.parse_args()
+    if args.rescore_curves:
+        rescore_curves(args)
+        return
     os.makedirs(args.work, exist_ok=True)
     os.makedirs(args.results, exist_ok=True)
     only = set(filter(None, args.only.split(",")))
