@@ -7,12 +7,18 @@
 // raw little-endian int32) and DIR/cgal.json (timings, and per run the setting, time and the
 // shapes' types). Not run by ctest:
 //   build/bin/cgal_peers INPUT -o DIR --min-points=N [--epsilons=F,F,...] [--threads=N]
+//                        [--methods=ransac,region_growing] [--orient]
 // --epsilons are fractions of the bounding-box diagonal (default 0.0005,0.001,0.002,0.005,0.01,
-// 0.02).
+// 0.02); --methods the methods to run (default both). CGAL 5.5's plane region growing takes about
+// 130 s a run on 600k points and grows faster than linearly (it refits the plane of a growing
+// region over all of its points), so scripts/bench leaves it out of the largest runs. --orient
+// also orients the normals by CGAL's minimum spanning tree (12 neighbours) and times it (neither
+// method needs it; issue 3's timing target counted it as part of CGAL's normals).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Shape_detection/Efficient_RANSAC.h>
 #include <CGAL/Shape_detection/Region_growing/Region_growing.h>
 #include <CGAL/Shape_detection/Region_growing/Region_growing_on_point_set.h>
+#include <CGAL/mst_orient_normals.h>
 #include <CGAL/pca_estimate_normals.h>
 #include <CGAL/property_map.h>
 
@@ -34,15 +40,6 @@
 namespace primesh::bench {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-// Point, normal and the point's index in the input (Efficient RANSAC reorders its range).
-using Pwn = std::tuple<Kernel::Point_3, Kernel::Vector_3, size_t>;
-using PwnVector = std::vector<Pwn>;
-using PointMap = CGAL::Nth_of_tuple_property_map<0, Pwn>;
-using NormalMap = CGAL::Nth_of_tuple_property_map<1, Pwn>;
-using Traits =
-    CGAL::Shape_detection::Efficient_RANSAC_traits<Kernel, PwnVector, PointMap, NormalMap>;
-using EfficientRansac = CGAL::Shape_detection::Efficient_RANSAC<Traits>;
 namespace rg = CGAL::Shape_detection::Point_set;
 using NeighborQuery = rg::K_neighbor_query<Kernel, PwnVector, PointMap>;
 using PlaneRegion = rg::Least_squares_plane_fit_region<Kernel, PwnVector, PointMap, NormalMap>;
@@ -99,7 +96,7 @@ Run RunRegionGrowing(const PwnVector& points, size_t min_points, double diagonal
   for (const std::vector<size_t>& r : regions) {
     const auto id = static_cast<int32_t>(run.types.size());
     run.types.push_back("plane");
-    for (size_t i : r) run.labels[i] = id;
+    for (size_t i : r) run.labels[std::get<2>(points[i])] = id;
   }
   run.seconds = SecondsSince(start);
   return run;
@@ -120,6 +117,7 @@ int main(int argc, char** argv) {
   std::string input, dir;
   size_t min_points = 0;
   int threads = 2;
+  bool run_ransac = true, run_region_growing = true, orient = false;
   std::vector<double> epsilons = {0.0005, 0.001, 0.002, 0.005, 0.01, 0.02};
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
@@ -127,6 +125,12 @@ int main(int argc, char** argv) {
       dir = argv[++i];
     } else if (arg.starts_with("--min-points=")) {
       min_points = std::strtoull(argv[i] + 13, nullptr, 10);
+    } else if (arg.starts_with("--methods=")) {
+      const std::string methods(arg.substr(10));
+      run_ransac = methods.find("ransac") != std::string::npos;
+      run_region_growing = methods.find("region_growing") != std::string::npos;
+    } else if (arg == "--orient") {
+      orient = true;
     } else if (arg.starts_with("--threads=")) {
       threads = std::atoi(argv[i] + 10);
     } else if (arg.starts_with("--epsilons=")) {
@@ -142,7 +146,7 @@ int main(int argc, char** argv) {
   }
   if (input.empty() || dir.empty() || min_points == 0 || epsilons.empty()) {
     std::cerr << "usage: cgal_peers INPUT -o DIR --min-points=N [--epsilons=F,F,...] "
-                 "[--threads=N]\n";
+                 "[--threads=N] [--methods=ransac,region_growing] [--orient]\n";
     return 2;
   }
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -163,9 +167,26 @@ int main(int argc, char** argv) {
   CGAL::pca_estimate_normals<CGAL::Parallel_if_available_tag>(
       points, kNeighbors, CGAL::parameters::point_map(PointMap()).normal_map(NormalMap()));
   const double normals_seconds = SecondsSince(start);
-  nlohmann::json runs = nlohmann::json::array();
+  double orient_seconds = 0.0;
+  if (orient) {
+    const auto orient_start = std::chrono::steady_clock::now();
+    CGAL::mst_orient_normals(points, kNeighbors,
+                             CGAL::parameters::point_map(PointMap()).normal_map(NormalMap()));
+    orient_seconds = SecondsSince(orient_start);
+  }
+  // cgal.json is rewritten after every run, so that a run CGAL aborts in (it has thrown
+  // std::length_error at an ε of a third of the diagonal) leaves the earlier ones.
+  nlohmann::json out = {{"input", input},
+                        {"points", cloud.size()},
+                        {"diagonal", diagonal},
+                        {"min_points", min_points},
+                        {"threads", threads},
+                        {"normals_seconds", normals_seconds},
+                        {"orient_seconds", orient_seconds},
+                        {"runs", nlohmann::json::array()}};
   int index = 0;
   for (const bool ransac : {true, false}) {
+    if (!(ransac ? run_ransac : run_region_growing)) continue;
     for (double eps : epsilons) {
       const Run run = ransac ? RunRansac(points, min_points, diagonal, eps)
                              : RunRegionGrowing(points, min_points, diagonal, eps);
@@ -174,22 +195,15 @@ int main(int argc, char** argv) {
         std::cerr << "cgal_peers: cannot write " << dir << "/" << file << "\n";
         return 1;
       }
-      runs.push_back({{"method", run.method},
-                      {"epsilon_fraction", eps},
-                      {"seconds", run.seconds},
-                      {"types", run.types},
-                      {"labels", file}});
+      out["runs"].push_back({{"method", run.method},
+                             {"epsilon_fraction", eps},
+                             {"seconds", run.seconds},
+                             {"types", run.types},
+                             {"labels", file}});
+      std::ofstream(dir + "/cgal.json") << out.dump(1) << "\n";
       std::cerr << run.method << " ε " << eps << " × diag: " << run.types.size() << " shapes, "
                 << run.seconds << " s\n";
     }
   }
-  const nlohmann::json out = {{"input", input},
-                              {"points", cloud.size()},
-                              {"diagonal", diagonal},
-                              {"min_points", min_points},
-                              {"threads", threads},
-                              {"normals_seconds", normals_seconds},
-                              {"runs", runs}};
-  std::ofstream(dir + "/cgal.json") << out.dump(1) << "\n";
   return 0;
 }

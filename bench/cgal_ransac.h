@@ -8,13 +8,28 @@
 #ifndef PRIMESH_BENCH_CGAL_RANSAC_H_
 #define PRIMESH_BENCH_CGAL_RANSAC_H_
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Shape_detection/Efficient_RANSAC.h>
+#include <CGAL/property_map.h>
 
 #include <cstddef>
+#include <tuple>
+#include <vector>
 
 #include "primesh/detect/shapes.h"
 
 namespace primesh::bench {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+// Point, normal and the point's index in the input: Efficient RANSAC and mst_orient_normals
+// reorder their range, results are mapped back through the index.
+using Pwn = std::tuple<Kernel::Point_3, Kernel::Vector_3, size_t>;
+using PwnVector = std::vector<Pwn>;
+using PointMap = CGAL::Nth_of_tuple_property_map<0, Pwn>;
+using NormalMap = CGAL::Nth_of_tuple_property_map<1, Pwn>;
+using Traits =
+    CGAL::Shape_detection::Efficient_RANSAC_traits<Kernel, PwnVector, PointMap, NormalMap>;
+using EfficientRansac = CGAL::Shape_detection::Efficient_RANSAC<Traits>;
 
 template <typename Traits>
 detect::ShapeType CgalShapeType(

@@ -32,16 +32,6 @@
 namespace primesh::bench {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-// Point, normal and the index of the point in the scene (mst_orient_normals reorders the range).
-using Pwn = std::tuple<Kernel::Point_3, Kernel::Vector_3, size_t>;
-using PwnVector = std::vector<Pwn>;
-using PointMap = CGAL::Nth_of_tuple_property_map<0, Pwn>;
-using NormalMap = CGAL::Nth_of_tuple_property_map<1, Pwn>;
-using Traits =
-    CGAL::Shape_detection::Efficient_RANSAC_traits<Kernel, PwnVector, PointMap, NormalMap>;
-using EfficientRansac = CGAL::Shape_detection::Efficient_RANSAC<Traits>;
-
 constexpr int kNeighbors = 12;  // CGAL's examples
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {

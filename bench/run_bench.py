@@ -44,8 +44,10 @@ def cases(quick):
            ("pipe_rack", "--scene=pipe_rack --points=200000", {})]
     sim += [(f"cad_part_{n}", f"--scene=cad_part --points=100000 --noise={n}", {})
             for n in ("0.005", "0.01", "0.02", "0.04")]
+    # The large scene: no Poisson, no segment_plane loop, no CGAL region growing (each would take
+    # many minutes here; REPORT.md says so).
     sim.append(("room_2m", "--scene=room --points=2000000 --density=1",
-                {"poisson": False, "o3d_planes": False}))
+                {"poisson": False, "o3d_planes": False, "cgal_methods": "ransac"}))
     scaling = [50_000, 100_000, 200_000, 500_000, 1_000_000]  # + room_2m
     real = ["pcl/room_scan1.pcd", "pcl/office1.pcd", "pcl/table_scene_mug_stereo_textured.pcd",
             "cgal/building.ply", "cgal/urban.las"]
@@ -183,10 +185,13 @@ def simulated_case(name, export_args, opts, args, poisson_depth):
     cdir = f"{work}/cgal"
     os.makedirs(cdir)
     wall, rss, rc = timed([f"{args.build}/bin/cgal_peers", cloud, "-o", cdir,
-                           f"--min-points={nu}", f"--epsilons={eps_arg}", "--threads=2"],
+                           f"--min-points={nu}", f"--epsilons={eps_arg}", "--threads=2",
+                           "--methods=" + opts.get("cgal_methods", "ransac,region_growing")],
                           f"{cdir}/log.txt")
     result["cgal"] = {"wall_s": wall, "peak_rss_mb": rss, "rc": rc}
-    if rc == 0:
+    if rc != 0:
+        result["cgal"]["error"] = open(f"{cdir}/log.txt").read()[-600:]
+    if os.path.exists(f"{cdir}/cgal.json"):  # the runs done before a failure count
         for method, s in score_sweep(f"{cdir}/cgal.json", true_labels, true_types, nu).items():
             best = s["best"]
             result[method] = {"setting": f"ε {best['epsilon_fraction']:.3g} × diag",
@@ -312,7 +317,8 @@ def scaling_case(points, args):
     os.makedirs(cdir)
     nu = max(1, result["points"] // 100)
     wall, rss, rc = timed([f"{args.build}/bin/cgal_peers", f"{work}/cloud.ply", "-o", cdir,
-                           f"--min-points={nu}", "--epsilons=0.0005", "--threads=2"],
+                           f"--min-points={nu}", "--epsilons=0.0005", "--threads=2",
+                           "--methods=ransac"],
                           f"{cdir}/log.txt")
     if rc == 0:
         meta = ev.load_json(f"{cdir}/cgal.json")
@@ -357,11 +363,18 @@ def main():
         name = os.path.splitext(os.path.basename(path))[0]
         if not only or name in only:
             save(real_case(os.path.join(ROOT, "..", "shared", "data", path), args, depth))
-    with open(os.path.join(args.results, "run.json"), "w") as f:
-        json.dump({"quick": args.quick, "seconds": time.time() - started,
+    run_path = os.path.join(args.results, "run.json")
+    earlier = ev.load_json(run_path) if only and os.path.exists(run_path) else {}
+    with open(run_path, "w") as f:
+        # A run of some cases (--only) adds its time to the run it completes.
+        json.dump({"quick": args.quick,
+                   "seconds": earlier.get("seconds", 0.0) + time.time() - started,
                    "finished": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                    "commit": subprocess.check_output(["git", "-C", ROOT, "rev-parse", "--short",
                                                       "HEAD"]).decode().strip(),
+                   "lib_commit": subprocess.check_output(["git", "-C", ROOT, "log", "-1",
+                                                          "--format=%h", "--", "lib"]
+                                                         ).decode().strip(),
                    "dirty": bool(subprocess.check_output(["git", "-C", ROOT, "status",
                                                           "--porcelain", "lib"]).strip()),
                    "nproc": os.cpu_count()}, f, indent=1)
