@@ -72,11 +72,12 @@ def headline(data):
                      bold_if(fmt(d["precision"]), d["precision"] < TARGET_PRECISION),
                      fmt(d["mean_iou"]),
                      bold_if(fmt(m["f@0.005"], 3), m["f@0.005"] < TARGET_F), fmt(m["f@0.01"], 3),
-                     fmt(m["edge_manifold"]), m["components"], m["triangles"], share,
+                     fmt(m["edge_manifold"]), m["components"],
+                     p["report"]["mesh"]["checks"].get("crack_edges", "—"), m["triangles"], share,
                      fmt(t["total"], 1), fmt(p["peak_rss_mb"], 0)])
     return table(["scene", "points", "recall", "precision", "mean IoU", "F@0.5 %", "F@1 %",
-                  "edge-manifold", "components", "triangles", "of Poisson's", "total s",
-                  "peak RSS MB"], rows)
+                  "edge-manifold", "components", "crack edges (report.json)", "triangles",
+                  "of Poisson's", "total s", "peak RSS MB"], rows)
 
 
 def detection_table(data):
@@ -313,14 +314,15 @@ def main():
     made = plots(data, args.results)
     rel = os.path.relpath(args.results, os.path.dirname(args.out))
     loads = [r["load"][0] for r in data.values() if "load" in r]
-    md = [f"# primesh benchmark report (`scripts/bench{' --quick' if run.get('quick') else ''}`)\n",
-          f"Run finished {run.get('finished', '?')} on commit `{run.get('commit', '?')}`"
-          f"{' (lib/ with uncommitted changes)' if run.get('dirty') else ''}, "
+    md = [f"# primesh benchmark report (`scripts/bench{' --quick' if run.get('quick') else ''}`)\n\n",
+          f"Run finished {run.get('finished', '?')}: harness at commit `{run.get('commit', '?')}`, "
+          f"library (`lib/`) at `{run.get('lib_commit', '?')}`"
+          f"{' with uncommitted changes' if run.get('dirty') else ''}; "
           f"{run.get('nproc', '?')} cores, {run.get('seconds', 0) / 60:.0f} min. Every method runs "
-          f"on 2 threads as its own process. The machine was shared with other work: the 1-minute "
+          f"as its own process on 2 threads where it can use them. The machine was shared with other work: the 1-minute "
           f"load average was {min(loads, default=0):.1f}–{max(loads, default=0):.1f} during the "
           f"cases (column \"load\" below), so timings are indicative (±50 %). Raw results: "
-          f"`{rel}/*.json`.\n"]
+          f"`{rel}/*.json`.\n\n"]
     md.append(open(os.path.join(ROOT, "bench", "report_methods.md")).read())
     md.append("\n## Headline (primesh)\n\nBold: short of the targets of issues 3 and 5 (recall "
               "≥ 0.95, precision ≥ 0.9, F ≥ 0.95 at τ = 0.5 % of the diagonal).\n\n")
