@@ -1,16 +1,22 @@
 #include "primesh/boundary/boundary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
 #include "candidates.h"
 #include "loops.h"
+#include "outline.h"
+#include "primesh/cloud/kd_tree.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/random.h"
 
 namespace primesh::boundary {
 namespace {
+
+// The fallback outline's grid cell, in median ε_k: detection's connectivity bitmap uses 2.
+constexpr double kOutlineCellFactor = 2.0;
 
 // Whether the loop winds once round a periodic direction of the shape's parameter domain (a
 // cylinder's or cone's angle, a torus's either angle, a sphere's longitude).
@@ -45,6 +51,34 @@ bool IsOuter(const detect::Shape& shape, const std::vector<Eigen::Vector3d>& poi
   return area > 0.0;
 }
 
+// The fallback of a plane whose candidates close no loop (internal::PlaneOutline); each loop
+// point carries the ε and σ of the data point nearest to it, as a candidate carries its own.
+std::vector<BoundaryLoop> OutlineLoops(const detect::Plane& plane,
+                                       const internal::ShapePoints& points, int32_t primitive,
+                                       const BoundaryOptions& options) {
+  if (points.size() == 0) return {};
+  std::vector<Eigen::Vector3f> positions(points.size());
+  for (size_t k = 0; k < points.size(); ++k) positions[k] = points.position[k].cast<float>();
+  const cloud::KdTree tree(positions);
+  std::vector<cloud::Neighbor> nearest;
+  std::vector<BoundaryLoop> loops;
+  for (internal::OutlineLoop& o :
+       internal::PlaneOutline(plane, points, kOutlineCellFactor, options.min_loop_points)) {
+    BoundaryLoop loop{.primitive = primitive,
+                      .outer = o.outer,
+                      .points = std::move(o.points),
+                      .radius = {},
+                      .sigma = {}};
+    for (const Eigen::Vector3d& p : loop.points) {
+      tree.Knn(p.cast<float>(), 1, nearest);
+      loop.radius.push_back(points.radius[nearest[0].index]);
+      loop.sigma.push_back(points.sigma[nearest[0].index]);
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
 std::vector<BoundaryLoop> LoopsOf(const cloud::PointCloud& cloud,
                                   const estimate::PointEstimates& estimates,
                                   const detect::Detection& detection, int32_t primitive,
@@ -69,6 +103,9 @@ std::vector<BoundaryLoop> LoopsOf(const cloud::PointCloud& cloud,
     }
     loop.outer = IsOuter(shape, loop.points);
     loops.push_back(std::move(loop));
+  }
+  if (const detect::Plane* plane = std::get_if<detect::Plane>(&shape); plane && loops.empty()) {
+    loops = OutlineLoops(*plane, points, primitive, options);
   }
   return loops;
 }
