@@ -303,6 +303,62 @@ def shortfalls(data):
     return "\n".join(notes) + "\n"
 
 
+def targets_table(data):
+    """The targets of issues 3, 4 and 5 against this run, one row each."""
+    sims = list(runs(data))
+    if not sims:
+        return ""
+
+    def per_scene(value, good):
+        parts = [f"{name} {value(p)}" for name, _, p in sims]
+        met = all(good(p) for _, _, p in sims)
+        return "; ".join(parts), "met" if met else "**not met**"
+    rows = []
+    text, verdict = per_scene(
+        lambda p: f"{p['detection']['recall']:.2f} / {p['detection']['precision']:.2f}",
+        lambda p: p["detection"]["recall"] >= TARGET_RECALL
+        and p["detection"]["precision"] >= TARGET_PRECISION)
+    rows.append(["detection recall ≥ 0.95 / precision ≥ 0.9 on every scene (3)", text, verdict])
+    room = data.get("room")
+    if ok(room) and "cgal_ransac" in room:
+        t, c = room["primesh"]["report"]["timings_s"], room["cgal_ransac"]
+        ed, cg = t["estimate"] + t["detect"], c["normals_s"] + c["detect_s"]
+        rows.append(["estimate + detect of the 600k room ≤ CGAL normals + RANSAC (3)",
+                     f"{t['estimate']:.1f} + {t['detect']:.1f} = {ed:.1f} s against CGAL PCA "
+                     f"normals {c['normals_s']:.1f} s + RANSAC {c['detect_s']:.1f} s = {cg:.1f} s "
+                     f"(unoriented)", "met" if ed <= cg else "**not met**"])
+    text, verdict = per_scene(lambda p: f"{p['mesh_metrics']['f@0.005']:.3f}",
+                              lambda p: p["mesh_metrics"]["f@0.005"] >= TARGET_F)
+    rows.append(["mesh F ≥ 0.95 at τ = 0.5 % on every scene (5)", text, verdict])
+    text, verdict = per_scene(
+        lambda p: "yes" if p["mesh_metrics"]["edge_manifold"] else
+        f"no ({p['mesh_metrics']['nonmanifold_edges']})", lambda p: p["mesh_metrics"]["edge_manifold"])
+    rows.append(["edge-manifold (5; non-manifold edges after welding)", text, verdict])
+    shares = [p["mesh_metrics"]["triangles"] / r["open3d_poisson"]["mesh_metrics"]["triangles"]
+              for _, r, p in sims if r.get("open3d_poisson", {}).get("mesh_metrics")]
+    if shares:
+        rows.append(["≤ 5 % of Poisson's triangles (5)",
+                     f"{100 * min(shares):.1f}–{100 * max(shares):.1f} %",
+                     "met" if max(shares) <= 0.05 else "**not met**"])
+    if ok(room):
+        t = room["primesh"]["report"]["timings_s"]
+        q = room.get("open3d_poisson", {})
+        rows.append(["whole reconstruction of the 600k room ≤ 10 s on 2 cores (5)",
+                     f"{t['total']:.1f} s at load {room['load'][0]:.1f} (estimate {t['estimate']:.1f}, "
+                     f"detect {t['detect']:.1f}, boundary {t['boundary']:.1f}, optimize "
+                     f"{t['optimize']:.1f}, mesh {t['mesh']:.2f} s)"
+                     + (f"; Open3D Poisson {q['timings_s']['total']:.0f} s" if q.get("rc") == 0
+                        else ""), "met" if t["total"] <= 10 else "**not met**"])
+    curves = [(name, p["curve_metrics"]) for name, _, p in sims]
+    text = "; ".join(f"{name} p50 {c.get('p50_sigma', 0):.1f} σ, p95 {c.get('p95_sigma', 0):.1f} σ "
+                     f"(reference spacing {c['reference_spacing_diag'] * r['scene']['diagonal'] / r['scene']['sigma']:.1f} σ), "
+                     f"loops on {c['true_shapes_with_loops']:.2f} of the true shapes"
+                     for (name, c), (_, r, _) in zip(curves, sims))
+    rows.append(["boundary curves: distance to the true edges, shapes with loops (4)", text,
+                 "see the curve table"])
+    return table(["target (issue)", "this run", ""], rows)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
@@ -348,7 +404,9 @@ def main():
             pic = (r or {}).get(key, {}).get("picture")
             if pic:
                 md.append(f"![{name} {key}]({rel}/{pic})\n")
-    md.append("\n## Closing note: what falls short of the targets\n\n")
+    md.append("\n## Closing note: the targets of the other issues\n\n")
+    md.append(targets_table(data))
+    md.append("\nPer scene, what falls short:\n\n")
     md.append(shortfalls(data))
     if args.notes:
         md.append("\n" + open(args.notes).read())
