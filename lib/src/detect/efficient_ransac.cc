@@ -59,11 +59,11 @@ constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 // points and fit them at least as closely (internal::ExplainedByPlanes): a cylinder wrapped round
 // a box holds four faces, a sphere round one all six.
 constexpr int kEdgePlanes = 6;
+constexpr double kEdgePlanesRatio = 0.8;
+constexpr int kEdgePlaneTrials = 24;
 // A new shape and an extracted one of its type are one shape when a joint refit supports this
 // fraction of their points.
 constexpr double kSamePieceRatio = 0.9;
-constexpr double kEdgePlanesRatio = 0.8;
-constexpr int kEdgePlaneTrials = 24;
 
 size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
 
