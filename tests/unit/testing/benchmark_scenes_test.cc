@@ -71,7 +71,9 @@ void ExpectNoiseFreeReference(const BenchmarkScene& s) {
     ASSERT_LT(distance, 1e-4 * (1.0 + p.norm())) << s.shapes[label].name;
   }
   for (size_t i = 0; i < s.shapes.size(); ++i) {
-    if (scan_count[i] >= 50) EXPECT_GT(reference_count[i], 2 * scan_count[i]) << s.shapes[i].name;
+    if (scan_count[i] >= 50) {
+      EXPECT_GT(reference_count[i], 2 * scan_count[i]) << s.shapes[i].name;
+    }
   }
 }
 
