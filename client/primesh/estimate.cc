@@ -31,11 +31,12 @@ int RunEstimate(const JobArgs& args) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr,
                  "primesh estimate: %zu points (%llu dropped), %zu outliers (%zu not converged, "
-                 "%zu by reciprocity, %zu off their surface), %.2f s on %d threads -> %s\n",
+                 "%zu by reciprocity, %zu off their surface; %zu took a converged neighbour's), "
+                 "%.2f s on %d threads -> %s\n",
                  scan->cloud.size(), static_cast<unsigned long long>(scan->dropped),
                  estimates->outlier_count(), estimates->not_converged,
-                 estimates->pruned_by_reciprocity, estimates->off_surface, seconds,
-                 context.threads(), args.output.c_str());
+                 estimates->pruned_by_reciprocity, estimates->off_surface, estimates->adopted_count,
+                 seconds, context.threads(), args.output.c_str());
   }
   return kExitDone;
 }

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "local_fit.h"
 #include "orientation.h"
@@ -268,6 +269,47 @@ bool FailsReciprocity(size_t k, std::span<const uint32_t> edges, const std::vect
   return radius[k] > ratio * values[count / 2];
 }
 
+// The converged neighbour whose estimates point k (which did not converge) takes, or nullopt: see
+// EstimateOptions::adopt_converged_fraction. `hood` returns k's nearest points.
+std::optional<uint32_t> AdoptionSource(
+    std::span<const Eigen::Vector3f> points, const cloud::KdTree& tree, size_t k,
+    const std::vector<uint8_t>& outlier, const std::vector<Eigen::Vector3f>& normals,
+    const std::vector<float>& sigma, const std::vector<float>& radius,
+    const EstimateOptions& options, std::vector<Neighbor>& hood, std::vector<Neighbor>& within) {
+  const size_t want = 2 * static_cast<size_t>(options.initial_neighbors);
+  tree.Knn(points[k], want + 1, hood);
+  std::optional<uint32_t> nearest;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  size_t count = 0;
+  for (const Neighbor& nb : hood) {
+    if (nb.index == k || outlier[nb.index]) continue;
+    if (!nearest) nearest = nb.index;
+    mean += points[nb.index].cast<double>();
+    ++count;
+  }
+  if (!nearest || static_cast<double>(count) < options.adopt_converged_fraction * want) {
+    return std::nullopt;
+  }
+  mean /= static_cast<double>(count);
+  const double offset =
+      std::abs(normals[*nearest].cast<double>().dot(points[k].cast<double>() - mean));
+  const double limit = options.max_offset_sigmas > 0.0 ? options.max_offset_sigmas : 4.0;
+  if (offset > limit * sigma[*nearest]) return std::nullopt;
+  // Its own neighbourhood at the neighbour's ε must be a surface too: along a scan line a few
+  // points converge by chance, and their neighbours are no surface.
+  if (!tree.RadiusAtMost(points[k], radius[*nearest], kMaxNeighborhood, within)) {
+    return std::nullopt;
+  }
+  const internal::SurfaceTest test{.max_ratio = options.max_eigenvalue_ratio,
+                                   .min_planarity = options.min_planarity,
+                                   .min_count = options.min_level_neighbors};
+  if (!internal::IsSurfaceLike(internal::WeightedPca(points, points[k], within, radius[*nearest]),
+                               test)) {
+    return std::nullopt;
+  }
+  return nearest;
+}
+
 // Estimate() on points already in a spatially coherent order, which `tree` indexes.
 absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f>& points,
                                                const cloud::KdTree& tree,
@@ -285,6 +327,7 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
   const internal::TreePyramid pyramid(points, tree);
   std::vector<uint8_t> pyramid_level(n, 0);
   std::atomic<size_t> off_surface_count{0};
+  std::vector<uint8_t> converged(n, 0);
 
   // Pass 1 (§2.1): the level iteration, the normal and the noise of every point.
   PRIMESH_RETURN_IF_ERROR(ParallelFor(
@@ -301,6 +344,7 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
           out.sigma[k] = r.sigma;
           out.normals[k] = r.normal;
           out.level[k] = r.level;
+          converged[k] = r.converged;
           if (r.converged && r.off_surface) off_surface_count.fetch_add(1);
           out.outlier[k] = r.converged && !r.off_surface ? 0 : 1;
           std::copy(std::begin(r.edges), std::end(r.edges), graph.begin() + k * kGraphDegree);
@@ -310,6 +354,38 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
   out.not_converged = static_cast<size_t>(std::count(out.outlier.begin(), out.outlier.end(), 1));
   out.off_surface = off_surface_count.load();
   out.not_converged -= out.off_surface;
+
+  // Pass 1b: points that did not converge among points that did take their estimates.
+  std::vector<uint8_t> adopted(n, 0);
+  if (options.adopt_converged_fraction > 0.0) {
+    PRIMESH_RETURN_IF_ERROR(ParallelFor(context, n, kGrain, [&](size_t begin, size_t end, size_t) {
+      std::vector<Neighbor> hood, within;
+      for (size_t k = begin; k < end; ++k) {
+        if (converged[k]) continue;
+        const std::optional<uint32_t> from =
+            AdoptionSource(points, tree, k, out.outlier, out.normals, out.sigma, out.radius,
+                           options, hood, within);
+        if (!from) continue;
+        adopted[k] = 1;
+        out.radius[k] = out.radius[*from];
+        out.sigma[k] = out.sigma[*from];
+        out.normals[k] = out.normals[*from];
+        out.level[k] = out.level[*from];
+        pyramid_level[k] = pyramid_level[*from];
+        size_t e = 0;
+        for (const Neighbor& nb : hood) {
+          if (nb.index != k && e < kGraphDegree) graph[k * kGraphDegree + e++] = nb.index;
+        }
+      }
+    }));
+    // Decided on pass 1's field alone, so the order of the points does not matter.
+    for (size_t k = 0; k < n; ++k) {
+      if (!adopted[k]) continue;
+      out.outlier[k] = 0;
+      ++out.adopted_count;
+      --out.not_converged;
+    }
+  }
 
   // Pass 2: the reciprocity test, judged on the pass-1 field for every point alike.
   if (options.reciprocity_ratio > 0.0) {
@@ -327,6 +403,7 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
         out.outlier[k] = 1;
         out.sigma[k] = 0.0f;
         ++out.pruned_by_reciprocity;
+        if (adopted[k]) --out.adopted_count;
       }
     }
   }

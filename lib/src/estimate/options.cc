@@ -38,6 +38,9 @@ absl::Status EstimateOptions::Validate() const {
   if (!(max_offset_sigmas == 0.0 || (max_offset_sigmas >= 1.0 && max_offset_sigmas <= 1000.0))) {
     return bad("max_offset_sigmas", max_offset_sigmas, "0 (off) or in [1, 1000]");
   }
+  if (!(adopt_converged_fraction >= 0.0 && adopt_converged_fraction <= 1.0)) {
+    return bad("adopt_converged_fraction", adopt_converged_fraction, "in [0, 1] (0 = off)");
+  }
   if (viewpoint && !viewpoint->allFinite()) {
     return absl::InvalidArgumentError("EstimateOptions.viewpoint: not finite");
   }

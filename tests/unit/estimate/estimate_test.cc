@@ -163,6 +163,40 @@ TEST(EstimateTest, UniformOutliersAreFlaggedAndSurfacePointsKept) {
   }
 }
 
+// A torus whose tube is four σ in radius (the detection tests' torus at 2 % of the diagonal):
+// levels wide enough to average the noise soon see the tube's curvature, and a fifth of its points
+// found no two adjacent levels that agree. Most take their converged neighbours' estimates; the
+// uniform outliers around the tube stay outliers.
+TEST(EstimateTest, PointsOfAThinNoisyTubeAreKeptAndOutliersAroundItAreNot) {
+  for (uint64_t seed : {61, 62, 63}) {
+    LabeledCloud c = testing::SampleTorus({0, 0, 0}, {0, 0, 1}, 1.0, 0.3, 20000, seed);
+    testing::AddNormalNoise(c, 0.074, seed + 1);
+    testing::AddUniformOutliers(
+        c, 2000, Eigen::AlignedBox3d(Eigen::Vector3d(-2, -2, -1), Eigen::Vector3d(2, 2, 1)),
+        seed + 2);
+    size_t kept = 0, kept_without = 0, outliers = 0, flagged_outliers = 0;
+    const PointEstimates e = EstimateAll(c.cloud);
+    EstimateOptions no_adoption;
+    no_adoption.adopt_converged_fraction = 0.0;
+    const PointEstimates without = EstimateAll(c.cloud, no_adoption);
+    for (size_t k = 0; k < c.size(); ++k) {
+      if (c.is_outlier[k]) {
+        ++outliers;
+        flagged_outliers += e.outlier[k];
+      } else {
+        kept += !e.outlier[k];
+        kept_without += !without.outlier[k];
+      }
+    }
+    const size_t surface = c.size() - outliers;
+    EXPECT_LT(kept_without, surface * 83 / 100) << "seed " << seed << ": the case needs adoption";
+    EXPECT_GT(kept, kept_without + surface / 20) << "seed " << seed;
+    EXPECT_GT(kept, surface * 84 / 100) << "seed " << seed;
+    EXPECT_GT(e.adopted_count, surface / 20) << "seed " << seed;
+    EXPECT_GT(flagged_outliers, outliers * 50 / 100) << "seed " << seed;
+  }
+}
+
 TEST(EstimateTest, ASingleScanLineIsNotASurface) {
   const LabeledCloud line = testing::SampleLine({0, 0, 0}, {3, 1, 0.5}, 3000, 0.001, 31);
   const PointEstimates e = EstimateAll(line.cloud);

@@ -73,6 +73,17 @@ struct EstimateOptions {
   // which defeats the reciprocity test; a surface point lies beyond 4σ with probability 6·10⁻⁵.
   // 0 disables. Default 4.
   double max_offset_sigmas = 4.0;
+  // Not in the paper: a point whose level iteration did not converge takes the estimates of its
+  // nearest converged neighbour when at least this fraction of its 2 · initial_neighbors nearest
+  // points converged and it lies within max_offset_sigmas σ of their tangent plane (their mean,
+  // that neighbour's normal and σ). On a curved surface at high noise — a tube whose radius is a
+  // few σ, the paper's 2 % on a small cylinder — the window of levels that are surface-like
+  // (wide enough to average the noise, narrow enough not to see the curvature) is one or two
+  // levels wide, and whether two adjacent levels pass and agree is decided by the noise: a third
+  // to a half of such a surface's points ended as outliers among neighbours that converged. Points
+  // off any surface keep failing: their neighbours did not converge either, or they lie off their
+  // plane. 0 disables. Default 0.5.
+  double adopt_converged_fraction = 0.5;
   NormalOrientation orientation = NormalOrientation::kAuto;
   // Overrides the cloud's viewpoint for kAuto and kTowardsViewpoint.
   std::optional<Eigen::Vector3d> viewpoint;
@@ -94,6 +105,7 @@ struct PointEstimates {
   size_t not_converged = 0;          // outliers because no two adjacent levels agreed
   size_t pruned_by_reciprocity = 0;  // outliers by the reciprocity test
   size_t off_surface = 0;            // outliers by max_offset_sigmas
+  size_t adopted_count = 0;          // inliers whose estimates are a converged neighbour's
   size_t oriented_parts = 0;         // parts seeded by propagation (0 with a viewpoint)
   NormalOrientation orientation_used = NormalOrientation::kNone;
 
