@@ -7,6 +7,8 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <tuple>
+#include <utility>
 
 #include "bitmap.h"
 #include "competition.h"
@@ -61,6 +63,21 @@ constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 constexpr int kEdgePlanes = 6;
 constexpr double kEdgePlanesRatio = 0.8;
 constexpr int kEdgePlaneTrials = 24;
+// A shape gives way to a more complex one fitted inside its support (Detector::ComplexContender)
+// when that one's connected support is this much larger; minimal sets tried per shape type, each
+// drawn within kComplexWindow support points (in Morton order) of its first point — far enough
+// apart to condition a cone's fit, near enough that a shape wrapped round a box's edges does not
+// pair points of opposite faces — and scored on about this many points of the scoring subsets
+// before the best is checked exactly.
+constexpr double kComplexGain = 1.1;
+constexpr int kComplexTrials = 16;
+constexpr size_t kComplexMinSupport = 64;
+constexpr size_t kComplexWindow = 1024;
+constexpr size_t kComplexRefitPoints = 1024;
+constexpr uint32_t kComplexScorePoints = 16'384;
+// The band, in units of a point's tolerance, within which a larger shape explains a smaller
+// one's points (Detector::Finish).
+constexpr double kRedundantBand = 2.0;
 // A new shape and an extracted one of its type are one shape when a joint refit supports this
 // fraction of their points.
 constexpr double kSamePieceRatio = 0.9;
@@ -214,6 +231,25 @@ class Detector {
     }
     return Refit(shape, p, n);
   }
+  // A more complex shape than `shape` (more degrees of freedom) whose connected support exceeds
+  // kComplexGain × `support`, with that support, or nullopt. The search scores the simplest shape
+  // that covers a part of a surface as well as the true one would (two sphere zones on one cone,
+  // a cylinder along a torus's outer side); the true shape's minimal sets, noisier, may score less
+  // than the part's. Fitted on the part's own points, the true shape shows itself.
+  std::optional<std::pair<Shape, std::vector<uint32_t>>> ComplexContender(
+      const Shape& shape, std::span<const uint32_t> support) const;
+  // The bounding box of the working-set points `members`, grown by twice their largest sampling
+  // radius: boxes of supports that touch intersect.
+  Eigen::AlignedBox3d BoxOf(std::span<const uint32_t> members) const {
+    Eigen::AlignedBox3d box;
+    float reach = 0.0f;
+    for (uint32_t i : members) {
+      box.extend(ws_.position[i]);
+      reach = std::max(reach, ws_.radius[i]);
+    }
+    const Eigen::Vector3d grow = Eigen::Vector3d::Constant(2.0 * reach);
+    return box.isEmpty() ? box : Eigen::AlignedBox3d(box.min() - grow, box.max() + grow);
+  }
   // The candidate whose exact (connected) score, computed by a failed Extract(), is highest.
   std::optional<size_t> BestExact() const;
   // The best candidate when §4.1's rule says it is time to extract it.
@@ -235,9 +271,12 @@ class Detector {
   double level_weight_[kLevels + 1];
   std::vector<Candidate> candidates_;
   std::vector<Shape> shapes_;
+  std::vector<std::vector<uint32_t>> members_;  // per shape: its working-set points
+  std::vector<Eigen::AlignedBox3d> boxes_;      // per shape: BoxOf(members)
   size_t draws_ = 0;
   size_t replaced_at_extraction_ = 0;
   size_t rejected_as_planes_ = 0;
+  size_t replaced_by_complex_ = 0;
   size_t failed_extractions_ = 0;
 };
 
@@ -442,6 +481,12 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     support = std::move(refit_support);
   }
   if (support.size() < min_support_) return false;
+  if (TypeOf(shape) != ShapeType::kPlane) {
+    if (auto complex = ComplexContender(shape, support)) {
+      std::tie(shape, support) = *std::move(complex);
+      ++replaced_by_complex_;
+    }
+  }
   // A near-flat sphere or cylinder that is really a plane scores like the plane: the simpler
   // shape takes over when its own connected support is about as large. Its own, not its share of
   // the detected shape's: at high noise the curved shape also takes in the blurred edge points
@@ -463,16 +508,17 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     return false;
   }
   // A piece of a shape already found — the two supports cut apart by the bitmap or the bias test
-  // because the first fit was off — joins it: when one shape refitted on both supports explains
-  // them as one connected piece, it replaces the earlier shape.
+  // because the first fit was off, or a zone of a cone taken first by a sphere or a cylinder that
+  // fits it as well — joins it: when the more complex of the two shapes, refitted on both
+  // supports, explains them as one connected piece, it replaces the earlier shape.
+  const Eigen::AlignedBox3d box = BoxOf(support);
   int32_t id = static_cast<int32_t>(shapes_.size());
   for (size_t s = 0; s < shapes_.size(); ++s) {
-    if (TypeOf(shapes_[s]) != TypeOf(shape)) continue;
+    if (!boxes_[s].intersects(box)) continue;
+    const bool simpler = DegreesOfFreedom(TypeOf(shapes_[s])) < DegreesOfFreedom(TypeOf(shape));
     std::vector<uint32_t> both = support;
-    for (uint32_t i = 0; i < ws_.size(); ++i) {
-      if (label_[i] == static_cast<int32_t>(s)) both.push_back(i);
-    }
-    const std::optional<Shape> joint = RefitOn(shape, both);
+    both.insert(both.end(), members_[s].begin(), members_[s].end());
+    const std::optional<Shape> joint = RefitOn(simpler ? shape : shapes_[s], both);
     if (!joint) continue;
     std::vector<uint32_t> supported;
     for (uint32_t i : both) {
@@ -482,17 +528,31 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     const size_t connected =
         internal::LargestComponent(DomainCoordinates(*joint, supported), GridFor(*joint, supported))
             .size();
-    if (connected >= kSamePieceRatio * static_cast<double>(both.size())) {
-      shapes_[s] = *joint;
-      id = static_cast<int32_t>(s);
-      break;
+    if (connected < kSamePieceRatio * static_cast<double>(both.size())) continue;
+    // A curved shape that takes over a shape of another type must pass the test each curved
+    // shape passed alone: a cylinder taking in a plane may be wrapping a box's edge.
+    if (TypeOf(shapes_[s]) != TypeOf(shape) && TypeOf(*joint) != ShapeType::kPlane) {
+      std::sort(both.begin(), both.end());
+      if (internal::ExplainedByPlanes(*joint, both, ws_, kEdgePlanes, kEdgePlanesRatio,
+                                      kEdgePlaneTrials, options_.seed ^ draws_)) {
+        continue;
+      }
     }
+    shapes_[s] = *joint;
+    id = static_cast<int32_t>(s);
+    break;
   }
-  if (id == static_cast<int32_t>(shapes_.size())) shapes_.push_back(shape);
+  if (id == static_cast<int32_t>(shapes_.size())) {
+    shapes_.push_back(shape);
+    members_.emplace_back();
+    boxes_.emplace_back();
+  }
   for (uint32_t i : support) {
     assigned_[i] = 1;
     label_[i] = id;
   }
+  members_[id].insert(members_[id].end(), support.begin(), support.end());
+  boxes_[id].extend(box);
   remaining_ -= support.size();
   level_weight_[level] += static_cast<double>(support.size()) / min_support_;
   // Scores of the other candidates counted points that are now taken: evaluate them afresh.
@@ -501,6 +561,60 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   for (size_t c = 0; c < all.size(); ++c) all[c] = c;
   PRIMESH_RETURN_IF_ERROR(EvaluateAll(std::move(all)));
   return true;
+}
+
+std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::ComplexContender(
+    const Shape& shape, std::span<const uint32_t> support) const {
+  if (support.size() < kComplexMinSupport) return std::nullopt;
+  RandomStream rng(options_.seed, "detect.complex", shapes_.size());
+  std::optional<Candidate> best;
+  for (int t = 0; t < kShapeTypeCount; ++t) {
+    const ShapeType type = ShapeType(t);
+    if (!enabled_[t] || DegreesOfFreedom(type) <= DegreesOfFreedom(TypeOf(shape))) continue;
+    const int m = MinimalSetSize(type);
+    for (int trial = 0; trial < kComplexTrials; ++trial) {
+      const size_t first = rng.UniformIndex(support.size());
+      const size_t lo = first >= kComplexWindow ? first - kComplexWindow : 0;
+      const size_t hi = std::min(support.size(), first + kComplexWindow);
+      Eigen::Vector3d p[4], n[4];
+      for (int i = 0; i < m; ++i) {
+        const uint32_t j = support[i == 0 ? first : lo + rng.UniformIndex(hi - lo)];
+        p[i] = ws_.position[j];
+        n[i] = ws_.normal[j];
+      }
+      std::optional<Shape> fit = FitMinimal(type, {p, size_t(m)}, {n, size_t(m)});
+      if (!fit) continue;
+      // Supporting points strided over the support: enough for a first refit, cheap on a shape of
+      // a hundred thousand points.
+      const size_t stride = std::max<size_t>(1, support.size() / kComplexRefitPoints);
+      std::vector<uint32_t> in;
+      for (size_t j = 0; j < support.size(); j += stride) {
+        if (ws_.Supports(*fit, support[j])) in.push_back(support[j]);
+      }
+      if (in.size() < std::max<size_t>(16, kComplexMinSupport / stride)) continue;
+      if (std::optional<Shape> refit = RefitOn(*fit, in)) fit = refit;
+      Candidate c{*fit, 0};
+      while (c.subsets < subset_count() && c.tested < kComplexScorePoints) EvaluateNextSubset(c);
+      if (!best || Expected(c) > Expected(*best)) best = c;
+    }
+  }
+  if (!best || Expected(*best) < kComplexGain * static_cast<double>(support.size())) {
+    return std::nullopt;
+  }
+  Shape contender = best->shape;
+  std::vector<uint32_t> contender_support = ConnectedSupport(contender);
+  if (const std::optional<Shape> refit = RefitOn(contender, contender_support)) {
+    std::vector<uint32_t> refit_support = ConnectedSupport(*refit);
+    if (refit_support.size() >= contender_support.size()) {
+      contender = *refit;
+      contender_support = std::move(refit_support);
+    }
+  }
+  if (static_cast<double>(contender_support.size()) <
+      kComplexGain * static_cast<double>(support.size())) {
+    return std::nullopt;
+  }
+  return std::make_pair(contender, std::move(contender_support));
 }
 
 std::optional<size_t> Detector::BestExact() const {
@@ -572,6 +686,7 @@ absl::Status Detector::Run(Detection& out) {
   out.candidates_drawn = draws_;
   out.replaced_by_simpler += replaced_at_extraction_;
   out.rejected_as_planes = rejected_as_planes_;
+  out.replaced_by_complex = replaced_by_complex_;
   Finish(out);
   return absl::OkStatus();
 }
@@ -611,8 +726,17 @@ void Detector::Finish(Detection& out) {
     return LooselySupports(shapes_[s], i) &&
            occupied[s].Near(Parameterize(shapes_[s], ws_.position[i]));
   };
-  // Smallest first: a shape gives way when larger kept shapes claim most of its points (a cone
-  // fitted into the corner of a box, a thin cylinder along one of its edges).
+  // Smallest first: a shape gives way when larger kept shapes explain most of its points (a cone
+  // fitted into the corner of a box, a thin cylinder along one of its edges), within twice their
+  // band: what a large shape's support leaves behind is the tails of its noise beyond 3σ, and at
+  // high noise with outliers those tails and the outliers beside them make a shell round it (a
+  // spindle torus round a sphere, a cylinder through a cone) that is no surface of its own.
+  auto explains = [&](size_t s, uint32_t i) {
+    const Eigen::Vector3d& x = ws_.position[i];
+    return Distance(shapes_[s], x) < kRedundantBand * ws_.tolerance[i] &&
+           std::abs(NormalAt(shapes_[s], x).dot(ws_.normal[i])) >= ws_.loose_normal_cos[i] &&
+           occupied[s].Near(Parameterize(shapes_[s], x));
+  };
   std::vector<size_t> by_size(shapes);
   std::iota(by_size.begin(), by_size.end(), 0);
   std::stable_sort(by_size.begin(), by_size.end(),
@@ -623,7 +747,7 @@ void Detector::Finish(Detection& out) {
     size_t explained = 0;
     for (uint32_t i : members[s]) {
       for (size_t q = r + 1; q < shapes; ++q) {
-        if (kept[by_size[q]] && claims(by_size[q], i)) {
+        if (kept[by_size[q]] && explains(by_size[q], i)) {
           ++explained;
           break;
         }

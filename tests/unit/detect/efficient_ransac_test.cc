@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
+#include <string>
 
 #include "gtest/gtest.h"
 #include "tests/testing/generators.h"
@@ -144,6 +146,23 @@ void ExpectSameShape(const Shape& truth, const Shape& found, double sigma, doubl
   }
 }
 
+// The detected shapes, for failure messages: type, point count and the main parameters.
+std::string Describe(const Detection& d) {
+  std::ostringstream out;
+  for (size_t p = 0; p < d.primitives.size(); ++p) {
+    const Shape& s = d.primitives[p].shape;
+    out << "\n  #" << p << " " << ShapeTypeName(TypeOf(s)) << " " << d.primitives[p].point_count
+        << " points";
+    if (const Sphere* x = std::get_if<Sphere>(&s)) out << " r " << x->radius;
+    if (const Cylinder* x = std::get_if<Cylinder>(&s)) out << " r " << x->radius;
+    if (const Cone* x = std::get_if<Cone>(&s)) out << " angle " << x->half_angle;
+    if (const Torus* x = std::get_if<Torus>(&s)) {
+      out << " R " << x->major_radius << " r " << x->minor_radius;
+    }
+  }
+  return out.str();
+}
+
 struct Outcome {
   Detection detection;
   std::vector<int> match;  // per true shape: detected primitive, −1 = none
@@ -202,6 +221,7 @@ TEST_P(DetectSceneTest, FindsEveryShapeAndNothingElse) {
   Corrupt(scene, noise, outliers, 8);
   const Outcome out = DetectScene(scene);
   const double sigma = noise * scene.diagonal;
+  SCOPED_TRACE("detected:" + Describe(out.detection));
   std::vector<int> used;
   for (size_t t = 0; t < scene.shapes.size(); ++t) {
     SCOPED_TRACE(::testing::Message() << scene_case.name << " shape " << t);
@@ -238,22 +258,24 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.1),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.005, 0.1),
                       std::make_tuple(Case{"box", Box}, 0.02, 0.0),
-                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1)),
+                      std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.0),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.0),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.1)),
     SceneName);
 
-// The issue's cases that detection does not pass yet (issue 3 stays open for them): at 2 % noise
-// a cylinder standing on a plane, a lone cone or torus and the mixed part still come out with a
-// curved shape split or replaced on some seeds (their blurred edges fit other curved shapes within
-// 3σ), and the box with 10 % outliers keeps an extra cylinder on some seeds. Run them with
-// --gtest_also_run_disabled_tests.
+// The issue's cases that detection does not pass yet (issue 3 stays open for them). At 2 % noise
+// the curved shapes of these scenes are only 3–5 σ in radius (the cylinder on the plane r 0.3 at
+// σ 0.061, the mixed part's sphere r 0.3 at σ 0.093): the cylinder comes out short of IoU 0.8 (its
+// foot's blurred band goes to the plane), the mixed part's shapes are replaced by others that fit
+// their blurred union. The box and the torus with 10 % outliers miss IoU 0.8 by a few
+// hundredths: the uniform outliers inside a face's ±3σ band (about 10 % of its points at 2 %) are
+// indistinguishable from it. Run them with --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(
     DISABLED_NotYetPassing, DetectSceneTest,
     ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.1),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.0),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.1),
-                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.0),
-                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.1),
-                      std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.0),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.1),
                       std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),
                       std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.1)),

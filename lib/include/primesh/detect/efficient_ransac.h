@@ -52,8 +52,9 @@ struct DetectOptions {
   // A simpler shape (fewer degrees of freedom) replaces a detected one when its support on the
   // same points is at least this fraction of the detected shape's. Default 0.95.
   double simpler_shape_support_ratio = 0.95;
-  // After the search, a shape is dropped when larger shapes claim at least this fraction of its
-  // points (within their tolerance, normals within twice the deviation, next to their bitmap).
+  // After the search, a shape is dropped when larger shapes explain at least this fraction of its
+  // points (within twice their tolerance, normals within twice the deviation, next to their
+  // bitmap).
   // Default 0.8.
   double redundant_support_ratio = 0.8;
   // Shape types to look for; all five by default.
@@ -79,9 +80,10 @@ struct Detection {
   size_t candidates_drawn = 0;  // minimal sets drawn
   size_t rounds = 0;
   size_t replaced_by_simpler = 0;
-  size_t rejected_as_planes = 0;  // curved shapes that a few planes explained (blurred edges)
-  size_t redundant_removed = 0;   // shapes whose points larger shapes explained
-  size_t reassigned_points = 0;   // points whose label changed in the final reassignment
+  size_t rejected_as_planes = 0;   // curved shapes that a few planes explained (blurred edges)
+  size_t replaced_by_complex = 0;  // shapes a more complex one fitted in their support outgrew
+  size_t redundant_removed = 0;    // shapes whose points larger shapes explained
+  size_t reassigned_points = 0;    // points whose label changed in the final reassignment
 };
 
 // kInvalidArgument for bad options or estimates not of the cloud's size; kCancelled /
