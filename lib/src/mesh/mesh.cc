@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "charts.h"
 #include "primesh/core/absl_compat.h"
+#include "repair.h"
 #include "triangulate.h"
 
 namespace primesh::mesh {
@@ -178,6 +179,38 @@ Boundary Resample(const optimize::Curve& curve, const std::vector<double>& edge_
     s += len;
   }
   return out;
+}
+
+// Removes the folds of a boundary: points where the curve turns back on itself (an angle below
+// about 0.06°). ShareRuns merges both sides of a curve into one sequence, and where a side's
+// loop ran out along its neighbour and back, both sides hold the same zero-width spike; each
+// side's triangulation then fills it with slivers, and the weld glues them together (edges with
+// four faces). A spike bounds no area, so removing its tip, and the new tips in turn, loses
+// nothing; it depends only on the points, so both sides remove the same ones.
+void RemoveSpikes(Boundary& b) {
+  constexpr double kSine = 1e-3;
+  std::vector<Vector3d>& p = b.points;
+  std::vector<uint8_t>& free_edge = b.free_edge;
+  bool changed = true;
+  while (changed && p.size() >= 3) {
+    changed = false;
+    for (size_t k = 0; k < p.size() && p.size() >= 3;) {
+      const size_t n = p.size(), prev = (k + n - 1) % n, next = (k + 1) % n;
+      const Vector3d a = p[prev] - p[k], c = p[next] - p[k];
+      const bool spike = a.dot(c) > 0.0 && a.cross(c).norm() <= kSine * a.norm() * c.norm();
+      if (!spike && p[prev] != p[next]) {
+        ++k;
+        continue;
+      }
+      // The edge prev → next is free only where both edges it replaces were.
+      free_edge[prev] = free_edge[prev] && free_edge[k];
+      p.erase(p.begin() + static_cast<long>(k));
+      free_edge.erase(free_edge.begin() + static_cast<long>(k));
+      changed = true;
+      if (k > 0) --k;  // the previous point may be a tip now
+    }
+  }
+  if (p.size() < 3) p.clear(), free_edge.clear();
 }
 
 // One triangulated region before welding.
@@ -556,6 +589,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
   for (const optimize::Curve& c : curves.curves) {
     Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance,
                           shared_runs);
+    RemoveSpikes(b);
     if (b.points.size() >= 3) boundaries[c.primitive].push_back(std::move(b));
   }
 
@@ -587,6 +621,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
     for (Piece& piece : mesher.pieces) {
       ++result.regions;
       result.coarsened_regions += piece.relaxed;
+      internal::FlipCaps(piece.vertices, piece.triangles);
       // Orient the piece along its shape's normal.
       double agree = 0;
       for (const std::array<int, 3>& t : piece.triangles) {
@@ -613,6 +648,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
       ++region_id;
     }
   }
+  internal::RemoveDoubledFaces(result.mesh, face_region);
   internal::Orient(result.mesh, face_region, viewpoint);
 
   std::vector<std::array<int32_t, 2>> free_edges;

@@ -192,6 +192,86 @@ TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {
   EXPECT_LT(area, 1.02 * quarter);
 }
 
+// Two unit squares meeting at a right angle along the y axis: the floor z = 0 (x ≥ 0) and the
+// wall x = 0 (z ≥ 0), with closed curves whose run along the shared edge is given (from y = 1 to
+// y = 0 as the floor holds it; the wall holds it reversed, as ShareRuns leaves them).
+struct TwoPlanes {
+  detect::Detection detection;
+  optimize::OptimizedCurves curves;
+};
+
+TwoPlanes FloorAndWall(const std::vector<Eigen::Vector3d>& shared) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  auto add = [&](int primitive, std::vector<Eigen::Vector3d> free_part,
+                 std::vector<Eigen::Vector3d> run) {
+    optimize::Curve c{
+        .primitive = primitive, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+    for (const Eigen::Vector3d& p : free_part) {
+      c.points.push_back(p);
+      c.kinds.push_back(optimize::PointKind::kRegular);
+      c.adjacent.push_back({});
+    }
+    for (const Eigen::Vector3d& p : run) {
+      c.points.push_back(p);
+      c.kinds.push_back(optimize::PointKind::kIntersection);
+      c.adjacent.push_back({1 - primitive});
+    }
+    t.curves.curves.push_back(std::move(c));
+  };
+  std::vector<Eigen::Vector3d> reversed(shared.rbegin(), shared.rend());
+  add(0, {{1, 0, 0}, {1, 1, 0}}, shared);
+  add(1, {{0, 1, 1}, {0, 0, 1}}, reversed);
+  return t;
+}
+
+MeshResult MeshOf(const TwoPlanes& t) {
+  RunContext context;
+  absl::StatusOr<MeshResult> m =
+      BuildMesh(t.detection, t.curves, MeshOptions{}, std::nullopt, context);
+  EXPECT_TRUE(m.ok()) << m.status();
+  return m.ok() ? *m : MeshResult{};
+}
+
+double Area(const TriangleMesh& m, int primitive) {
+  double area = 0.0;
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    if (m.face_primitive[f] != primitive) continue;
+    const Eigen::Vector3d& a = m.vertices[m.faces[f][0]];
+    area += 0.5 * (m.vertices[m.faces[f][1]] - a).cross(m.vertices[m.faces[f][2]] - a).norm();
+  }
+  return area;
+}
+
+// Every other point of the shared run lies off the edge, outside both squares (x < 0 and
+// z < 0), as noise leaves a merged run: in each side's chart it bulges out of the region, so
+// each side's triangulation keeps the triangle between it and its two neighbours, and the weld
+// glued the two copies into flaps (before: 9 edges with four faces).
+TEST(MeshStitchTest, ZigZagSharedCurveLeavesNoDoubledFlaps) {
+  std::vector<Eigen::Vector3d> run;
+  constexpr int kPoints = 19;
+  for (int k = 0; k < kPoints; ++k) {
+    const double y = 1.0 - static_cast<double>(k) / (kPoints - 1);
+    const double off = k % 2 == 1 ? 0.05 : 0.0;
+    run.push_back({-off, y, -off});
+  }
+  const MeshResult m = MeshOf(FloorAndWall(run));
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges << " non-manifold edges";
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  // Each side still covers its square, give or take the bulges of its curve (9 triangles of
+  // base 1/9 and height 0.05·√2: 0.035).
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 0.04);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 0.04);
+}
+
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {
   MeshOptions bad;
   bad.min_angle_degrees = 40;

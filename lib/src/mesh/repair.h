@@ -1,0 +1,38 @@
+// Internal to mesh: local repairs that keep the stitched mesh manifold and crack-free where the
+// regions' triangulations alone do not.
+//
+// * Caps. A shared curve is resampled by interpolation, so three consecutive curve points are
+//   collinear up to rounding; the constrained triangulation of each side may then keep the
+//   near-zero triangle between them (which side depends on the rounding in that side's chart).
+//   When both sides keep it, the weld glues two copies of one sliver onto the curve's edges (an
+//   edge with four faces). Flipping each cap's long edge inside its own region removes the
+//   sliver and leaves the curve's edges to one triangle per side.
+// * Flaps. Where a shared curve zig-zags by more than rounding, both sides may keep the same
+//   triangle between three of its points; the pair is removed after the weld.
+#ifndef PRIMESH_SRC_MESH_REPAIR_H_
+#define PRIMESH_SRC_MESH_REPAIR_H_
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "Eigen/Core"
+#include "primesh/mesh/mesh.h"
+
+namespace primesh::mesh::internal {
+
+// Flips, within one region's triangles, every triangle whose vertex lies within `ratio` × the
+// length of its longest edge from that edge, when the triangle across the edge belongs to the
+// region too and the two new triangles keep its orientation. Returns the number of flips.
+size_t FlipCaps(const std::vector<Eigen::Vector3d>& vertices,
+                std::vector<std::array<int, 3>>& triangles, double ratio = 1e-3);
+
+// Removes every pair of faces of different regions over the same three vertices: a flap that
+// both sides of a zig-zagging shared curve claimed (each side's triangulation keeps the triangle
+// between three curve points that bulge out of it). Without the pair the curve's chord between
+// them is the stitched edge, with one face on each side. Returns the number of faces removed.
+size_t RemoveDoubledFaces(TriangleMesh& mesh, std::vector<int>& face_region);
+
+}  // namespace primesh::mesh::internal
+
+#endif  // PRIMESH_SRC_MESH_REPAIR_H_
