@@ -530,6 +530,9 @@ absl::Status MeshOptions::Validate() const {
   if (!(curve_simplify_factor >= 0 && curve_simplify_factor <= 100)) {
     return absl::InvalidArgumentError("curve_simplify_factor must be in [0, 100]");
   }
+  if (!(zip_tolerance_fraction >= 0 && zip_tolerance_fraction < 0.1)) {
+    return absl::InvalidArgumentError("zip_tolerance_fraction must be in [0, 0.1)");
+  }
   if (max_vertices_per_region < 100) {
     return absl::InvalidArgumentError("max_vertices_per_region must be at least 100");
   }
@@ -648,9 +651,6 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
       ++region_id;
     }
   }
-  internal::RemoveDoubledFaces(result.mesh, face_region);
-  internal::Orient(result.mesh, face_region, viewpoint);
-
   std::vector<std::array<int32_t, 2>> free_edges;
   for (const std::vector<Boundary>& list : boundaries) {
     for (const Boundary& b : list) {
@@ -664,6 +664,15 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
     }
   }
   std::sort(free_edges.begin(), free_edges.end());
+  result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
+  const internal::ZipStats zip = internal::ZipCracks(result.mesh, face_region, free_edges,
+                                                     options.zip_tolerance_fraction * diagonal);
+  result.zipped_vertices = zip.merged_vertices;
+  result.split_edges = zip.split_edges;
+  // Zipping can close a flap in turn.
+  result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
+  internal::CompactVertices(result.mesh, free_edges);
+  internal::Orient(result.mesh, face_region, viewpoint);
   result.checks = CheckMesh(result.mesh, &free_edges);
   context.ReportProgress("mesh", 1.0);
   return result;

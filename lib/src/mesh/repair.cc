@@ -105,4 +105,304 @@ size_t RemoveDoubledFaces(TriangleMesh& mesh, std::vector<int>& face_region) {
   return removed;
 }
 
+namespace {
+
+struct OpenEdge {
+  int32_t a, b;  // in the order its face runs it
+  int face;
+};
+
+// The one-face edges not on `free_edges`, in a deterministic order.
+std::vector<OpenEdge> OpenEdges(const TriangleMesh& mesh,
+                                const std::vector<std::array<int32_t, 2>>& free_edges) {
+  std::map<std::pair<int32_t, int32_t>, std::vector<std::pair<int, int>>> edges;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const int32_t a = mesh.faces[f][i], b = mesh.faces[f][(i + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), i});
+    }
+  }
+  std::vector<OpenEdge> open;
+  for (const auto& [key, faces] : edges) {
+    if (faces.size() != 1) continue;
+    if (std::binary_search(free_edges.begin(), free_edges.end(),
+                           std::array<int32_t, 2>{key.first, key.second})) {
+      continue;
+    }
+    const auto& t = mesh.faces[faces[0].first];
+    open.push_back({t[faces[0].second], t[(faces[0].second + 1) % 3], faces[0].first});
+  }
+  return open;
+}
+
+// Open-edge vertices binned by position, with the regions whose open edges they end.
+class OpenVertices {
+ public:
+  OpenVertices(const TriangleMesh& mesh, const std::vector<int>& face_region,
+               const std::vector<OpenEdge>& open, double cell)
+      : mesh_(mesh), cell_(cell) {
+    for (const OpenEdge& e : open) {
+      for (int32_t v : {e.a, e.b}) {
+        std::vector<int>& r = regions_[v];
+        if (r.empty()) grid_[CellOf(mesh.vertices[v])].push_back(v);
+        if (std::find(r.begin(), r.end(), face_region[e.face]) == r.end()) {
+          r.push_back(face_region[e.face]);
+        }
+      }
+    }
+  }
+
+  void AddRegions(int32_t v, const std::vector<int>& more) {
+    std::vector<int> copy = more;  // `more` may be an entry of regions_, which this can move
+    std::vector<int>& r = regions_[v];
+    for (int x : copy) {
+      if (std::find(r.begin(), r.end(), x) == r.end()) r.push_back(x);
+    }
+  }
+
+  const std::vector<int>* Regions(int32_t v) const {
+    auto it = regions_.find(v);
+    return it == regions_.end() ? nullptr : &it->second;
+  }
+
+  // Calls visit(v) for every open vertex in the cells that the box [lo, hi] touches.
+  template <typename Visit>
+  void Near(const Vector3d& lo, const Vector3d& hi, Visit visit) const {
+    const Eigen::Vector3i a = Cell(lo), b = Cell(hi);
+    for (int x = a.x(); x <= b.x(); ++x) {
+      for (int y = a.y(); y <= b.y(); ++y) {
+        for (int z = a.z(); z <= b.z(); ++z) {
+          auto it = grid_.find(Hash({x, y, z}));
+          if (it == grid_.end()) continue;
+          for (int32_t v : it->second) visit(v);
+        }
+      }
+    }
+  }
+
+ private:
+  Eigen::Vector3i Cell(const Vector3d& p) const {
+    return (p / cell_).array().floor().cast<int>().matrix();
+  }
+  static int64_t Hash(const Eigen::Vector3i& c) {
+    return (static_cast<int64_t>(c.x()) * 73856093) ^ (static_cast<int64_t>(c.y()) * 19349663) ^
+           (static_cast<int64_t>(c.z()) * 83492791);
+  }
+  int64_t CellOf(const Vector3d& p) const { return Hash(Cell(p)); }
+
+  const TriangleMesh& mesh_;
+  double cell_;
+  std::unordered_map<int64_t, std::vector<int32_t>> grid_;
+  std::unordered_map<int32_t, std::vector<int>> regions_;
+};
+
+bool Disjoint(const std::vector<int>& a, const std::vector<int>& b) {
+  for (int x : a) {
+    if (std::find(b.begin(), b.end(), x) != b.end()) return false;
+  }
+  return true;
+}
+
+double CellSize(const TriangleMesh& mesh, const std::vector<OpenEdge>& open, double tolerance) {
+  double sum = 0.0;
+  for (const OpenEdge& e : open) sum += (mesh.vertices[e.a] - mesh.vertices[e.b]).norm();
+  return std::max(tolerance, sum / static_cast<double>(std::max<size_t>(1, open.size())));
+}
+
+// Faces per undirected edge, kept up to date while a pass edits the mesh.
+class EdgeCount {
+ public:
+  explicit EdgeCount(const TriangleMesh& mesh) {
+    for (const std::array<int32_t, 3>& t : mesh.faces) Add(t, 1);
+  }
+  void Add(const std::array<int32_t, 3>& t, int delta) {
+    for (int i = 0; i < 3; ++i) count_[Key(t[i], t[(i + 1) % 3])] += delta;
+  }
+  int operator()(int32_t a, int32_t b) const {
+    auto it = count_.find(Key(a, b));
+    return it == count_.end() ? 0 : it->second;
+  }
+
+ private:
+  static int64_t Key(int32_t a, int32_t b) {
+    return (static_cast<int64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
+  }
+  std::unordered_map<int64_t, int> count_;
+};
+
+// One pass of vertex-onto-vertex welding; returns the number of vertices merged away. A merge
+// that would give an edge a third face, or collapse a face, is not made.
+size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
+                 std::vector<std::array<int32_t, 2>>& free_edges, double tolerance) {
+  const std::vector<OpenEdge> open = OpenEdges(mesh, free_edges);
+  if (open.empty()) return 0;
+  OpenVertices index(mesh, face_region, open, CellSize(mesh, open, tolerance));
+  std::unordered_map<int32_t, std::vector<int>> faces_of;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int32_t v : mesh.faces[f]) faces_of[v].push_back(static_cast<int>(f));
+  }
+  EdgeCount count(mesh);
+  std::vector<int32_t> ends;
+  for (const OpenEdge& e : open) ends.push_back(e.a), ends.push_back(e.b);
+  std::sort(ends.begin(), ends.end());
+  ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+  std::unordered_map<int32_t, int32_t> onto;
+  // Whether moving u's faces onto w keeps every edge at two faces or fewer.
+  auto can_merge = [&](int32_t u, int32_t w) {
+    std::unordered_map<int32_t, int> moved;  // u's neighbour → faces on (u, neighbour)
+    for (int f : faces_of[u]) {
+      const std::array<int32_t, 3>& t = mesh.faces[f];
+      if (t[0] == w || t[1] == w || t[2] == w) return false;  // the face would collapse
+      for (int32_t y : t) {
+        if (y != u) moved[y] = count(u, y);
+      }
+    }
+    for (const auto& [y, c] : moved) {
+      if (c + count(w, y) > 2) return false;
+    }
+    return true;
+  };
+  const Vector3d reach = Vector3d::Constant(tolerance);
+  for (int32_t u : ends) {
+    if (onto.count(u)) continue;
+    const Vector3d& p = mesh.vertices[u];
+    std::vector<std::pair<double, int32_t>> near;
+    index.Near(p - reach, p + reach, [&](int32_t w) {
+      if (w == u || onto.count(w)) return;
+      const double d = (mesh.vertices[w] - p).norm();
+      if (d < tolerance && Disjoint(*index.Regions(u), *index.Regions(w))) near.push_back({d, w});
+    });
+    std::sort(near.begin(), near.end());
+    for (const auto& [d, w] : near) {
+      if (!can_merge(u, w)) continue;
+      for (int f : faces_of[u]) {
+        count.Add(mesh.faces[f], -1);
+        for (int32_t& v : mesh.faces[f]) v = v == u ? w : v;
+        count.Add(mesh.faces[f], 1);
+        faces_of[w].push_back(f);
+      }
+      faces_of[u].clear();
+      index.AddRegions(w, *index.Regions(u));
+      onto[u] = w;
+      break;
+    }
+  }
+  if (onto.empty()) return 0;
+  std::vector<std::array<int32_t, 2>> moved;
+  for (const std::array<int32_t, 2>& e : free_edges) {
+    auto map = [&](int32_t v) {
+      auto it = onto.find(v);
+      return it == onto.end() ? v : it->second;
+    };
+    const int32_t a = map(e[0]), b = map(e[1]);
+    if (a != b) moved.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(moved.begin(), moved.end());
+  moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
+  free_edges = std::move(moved);
+  return onto.size();
+}
+
+// One pass of T-junction splits, at most one edge per face; returns the number of edges split.
+// A split that would give an edge a third face is not made.
+size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
+                 const std::vector<std::array<int32_t, 2>>& free_edges, double tolerance) {
+  const std::vector<OpenEdge> open = OpenEdges(mesh, free_edges);
+  if (open.empty()) return 0;
+  const OpenVertices index(mesh, face_region, open, CellSize(mesh, open, tolerance));
+  EdgeCount count(mesh);
+  std::vector<uint8_t> touched(mesh.faces.size(), 0);
+  size_t splits = 0;
+  for (const OpenEdge& e : open) {
+    if (touched[e.face]) continue;
+    const Vector3d& a = mesh.vertices[e.a];
+    const Vector3d& b = mesh.vertices[e.b];
+    const Vector3d ab = b - a;
+    const double length = ab.norm();
+    if (!(length > 0.0)) continue;
+    const double reach = std::min(tolerance, 0.25 * length);
+    const int region = face_region[e.face];
+    const std::array<int32_t, 3> t = mesh.faces[e.face];
+    int c = 0;
+    while (t[c] == e.a || t[c] == e.b) ++c;
+    const int32_t apex = t[c];
+    std::vector<std::pair<double, int32_t>> on;
+    const Vector3d margin = Vector3d::Constant(reach);
+    index.Near(a.cwiseMin(b) - margin, a.cwiseMax(b) + margin, [&](int32_t v) {
+      if (v == t[0] || v == t[1] || v == t[2]) return;
+      const std::vector<int>& r = *index.Regions(v);
+      if (std::all_of(r.begin(), r.end(), [&](int x) { return x == region; })) return;
+      const Vector3d& p = mesh.vertices[v];
+      const double s = (p - a).dot(ab) / (length * length);
+      // Ends within the merge tolerance of a or b would have been merged onto them.
+      if (s * length <= 0.5 * reach || (1.0 - s) * length <= 0.5 * reach) return;
+      if ((a + s * ab - p).norm() > reach) return;
+      if (count(v, apex) > 0) return;  // the fan's spoke would be a third face's edge
+      on.push_back({s, v});
+    });
+    if (on.empty()) continue;
+    std::sort(on.begin(), on.end());
+    // The fan a, v1, …, vk, b about the apex, each triangle in the face's order (a, b, apex).
+    std::vector<int32_t> chain = {e.a};
+    for (const auto& [s, v] : on) chain.push_back(v);
+    chain.push_back(e.b);
+    bool fits = true;
+    for (size_t k = 0; k + 1 < chain.size(); ++k) fits &= count(chain[k], chain[k + 1]) < 2;
+    if (!fits) continue;
+    touched[e.face] = 1;
+    count.Add(t, -1);
+    mesh.faces[e.face] = {chain[0], chain[1], apex};
+    count.Add(mesh.faces[e.face], 1);
+    for (size_t k = 1; k + 1 < chain.size(); ++k) {
+      mesh.faces.push_back({chain[k], chain[k + 1], apex});
+      count.Add(mesh.faces.back(), 1);
+      mesh.face_primitive.push_back(mesh.face_primitive[e.face]);
+      face_region.push_back(region);
+      touched.push_back(1);
+    }
+    ++splits;
+  }
+  return splits;
+}
+
+}  // namespace
+
+ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
+                   std::vector<std::array<int32_t, 2>>& free_edges, double tolerance) {
+  ZipStats stats;
+  if (!(tolerance > 0.0)) return stats;
+  for (int pass = 0; pass < 8; ++pass) {
+    const size_t merged = MergePass(mesh, face_region, free_edges, tolerance);
+    const size_t split = SplitPass(mesh, face_region, free_edges, tolerance);
+    stats.merged_vertices += merged;
+    stats.split_edges += split;
+    if (merged == 0 && split == 0) break;
+  }
+  return stats;
+}
+
+void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges) {
+  std::vector<int32_t> renumber(mesh.vertices.size(), -1);
+  for (const std::array<int32_t, 3>& t : mesh.faces) {
+    for (int32_t v : t) renumber[v] = 0;
+  }
+  int32_t next = 0;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    if (renumber[v] < 0) continue;
+    renumber[v] = next;
+    mesh.vertices[next++] = mesh.vertices[v];
+  }
+  mesh.vertices.resize(next);
+  for (std::array<int32_t, 3>& t : mesh.faces) {
+    for (int32_t& v : t) v = renumber[v];
+  }
+  std::vector<std::array<int32_t, 2>> kept;
+  for (const std::array<int32_t, 2>& e : free_edges) {
+    if (renumber[e[0]] >= 0 && renumber[e[1]] >= 0)
+      kept.push_back({renumber[e[0]], renumber[e[1]]});
+  }
+  std::sort(kept.begin(), kept.end());  // renumbering keeps the order of (lo, hi)
+  free_edges = std::move(kept);
+}
+
 }  // namespace primesh::mesh::internal

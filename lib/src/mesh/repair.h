@@ -9,6 +9,12 @@
 //   sliver and leaves the curve's edges to one triangle per side.
 // * Flaps. Where a shared curve zig-zags by more than rounding, both sides may keep the same
 //   triangle between three of its points; the pair is removed after the weld.
+// * Cracks. Where the two sides of a curve were not resampled from the same points (runs that
+//   ShareRuns could not pair, corners each side placed on its own, an outline loop along a
+//   neighbour), the boundary vertices of one side lie on, or next to, the other side's open
+//   edges. Zipping welds open-edge vertices of different regions that nearly coincide and splits
+//   an open edge at the other regions' open-edge vertices that lie on it (T-junction repair), so
+//   that the two sides end with the same edges.
 #ifndef PRIMESH_SRC_MESH_REPAIR_H_
 #define PRIMESH_SRC_MESH_REPAIR_H_
 
@@ -32,6 +38,24 @@ size_t FlipCaps(const std::vector<Eigen::Vector3d>& vertices,
 // between three curve points that bulge out of it). Without the pair the curve's chord between
 // them is the stitched edge, with one face on each side. Returns the number of faces removed.
 size_t RemoveDoubledFaces(TriangleMesh& mesh, std::vector<int>& face_region);
+
+struct ZipStats {
+  size_t merged_vertices = 0;  // open-edge vertices welded onto another region's
+  size_t split_edges = 0;      // open edges split at other regions' vertices
+};
+
+// Zips the open edges (one face) of different regions that lie within `tolerance` (input units)
+// of each other, vertex onto vertex, then vertex into edge, until nothing changes. A vertex moves
+// at most `tolerance`; an edge is split only at vertices within a quarter of its length of it.
+// Edges of `free_edges` (sorted (lo, hi) pairs: curve edges without a neighbour) are left open;
+// the list follows merged vertices. `face_region` stays one per face. Vertices merged away are
+// left in place, unreferenced.
+ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
+                   std::vector<std::array<int32_t, 2>>& free_edges, double tolerance);
+
+// Drops the vertices no face uses (welded or zipped away) and renumbers the faces and
+// `free_edges` (sorted (lo, hi) pairs, kept sorted).
+void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges);
 
 }  // namespace primesh::mesh::internal
 

@@ -226,10 +226,9 @@ TwoPlanes FloorAndWall(const std::vector<Eigen::Vector3d>& shared) {
   return t;
 }
 
-MeshResult MeshOf(const TwoPlanes& t) {
+MeshResult MeshOf(const TwoPlanes& t, const MeshOptions& options = {}) {
   RunContext context;
-  absl::StatusOr<MeshResult> m =
-      BuildMesh(t.detection, t.curves, MeshOptions{}, std::nullopt, context);
+  absl::StatusOr<MeshResult> m = BuildMesh(t.detection, t.curves, options, std::nullopt, context);
   EXPECT_TRUE(m.ok()) << m.status();
   return m.ok() ? *m : MeshResult{};
 }
@@ -270,6 +269,62 @@ TEST(MeshStitchTest, ZigZagSharedCurveLeavesNoDoubledFlaps) {
   // base 1/9 and height 0.05·√2: 0.035).
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 0.04);
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 0.04);
+}
+
+// The two sides of the edge sampled apart, as when ShareRuns finds no partner for a run (an
+// outline loop along its neighbour, or corners each side placed on its own): the floor's run
+// has 11 points, the wall's 8, a little off the floor's line. Unzipped, every edge along it is
+// open (a crack) on both sides.
+TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
+  std::vector<Eigen::Vector3d> floor_run, wall_run;
+  for (int k = 0; k <= 10; ++k) floor_run.push_back({0, 1.0 - k / 10.0, 0});
+  for (int k = 0; k <= 7; ++k) {
+    const double y = 1.0 - k / 7.0;
+    // The ends coincide with the floor's but for a rounding-sized gap; inner points sit 1e-4 off.
+    const double off = (k == 0 || k == 7) ? 1e-9 : 1e-4;
+    wall_run.push_back({-off, y, off});
+  }
+  TwoPlanes t = FloorAndWall(floor_run);
+  {
+    // The wall's curve with its own run (FloorAndWall gave it the floor's, reversed).
+    const TwoPlanes w = FloorAndWall(wall_run);
+    t.curves.curves[1] = w.curves.curves[1];
+  }
+  MeshOptions unzipped;
+  unzipped.zip_tolerance_fraction = 0;
+  EXPECT_GE(MeshOf(t, unzipped).checks.crack_edges, 17u) << "the sides' edges, all open";
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_GT(m.split_edges + m.zipped_vertices, 0u);
+  // Along the shared edge every mesh edge has one floor face and one wall face.
+  std::map<std::pair<int, int>, std::vector<int>> edges;
+  for (size_t f = 0; f < m.mesh.faces.size(); ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const int a = m.mesh.faces[f][i], b = m.mesh.faces[f][(i + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back(m.mesh.face_primitive[f]);
+    }
+  }
+  auto on_edge = [&](int v) {
+    return std::abs(m.mesh.vertices[v].x()) < 1e-3 && std::abs(m.mesh.vertices[v].z()) < 1e-3;
+  };
+  size_t along = 0;
+  for (const auto& [e, prims] : edges) {
+    if (!on_edge(e.first) || !on_edge(e.second)) continue;
+    ++along;
+    std::vector<int> sorted = prims;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted, (std::vector<int>{0, 1})) << "edge " << e.first << "-" << e.second;
+  }
+  EXPECT_GE(along, 10u);
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
 }
 
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {

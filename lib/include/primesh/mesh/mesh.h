@@ -5,9 +5,10 @@
 // with Delaunay refinement (CGAL), the loops as constraints, and mapped back onto the shape.
 // Curve points keep their exact 3D positions, and a run of intersection points two shapes share is
 // resampled once for both, so shared edges end with shared vertices; the pieces are welded by
-// exact position and oriented consistently (outward where the scene is closed, towards the sensor
-// otherwise). The result is checked (manifold, degenerate and self-intersecting triangles, cracks,
-// orientation, watertightness) every time.
+// exact position, open edges of neighbouring regions that nearly meet are zipped (vertices
+// welded, edges split at the other side's vertices), and oriented consistently (outward where the
+// scene is closed, towards the sensor otherwise). The result is checked (manifold, degenerate and
+// self-intersecting triangles, cracks, orientation, watertightness) every time.
 //
 //   PRIMESH_ASSIGN_OR_RETURN(mesh::MeshResult m,
 //                            mesh::BuildMesh(detection, curves, mesh::MeshOptions{},
@@ -54,6 +55,12 @@ struct MeshOptions {
   // A region whose refinement wants more vertices than this is meshed with fewer (the size bound
   // is relaxed) and counted in MeshResult::coarsened_regions. Default 200 000.
   int max_vertices_per_region = 200000;
+  // Open edges of different regions closer than this, as a fraction of the curves' bounding-box
+  // diagonal, are zipped: vertices welded, edges split at the other side's vertices (where the
+  // two sides of a curve were not resampled from the same points). Default 0.005 (five times the
+  // default δ); 0 turns
+  // zipping off.
+  double zip_tolerance_fraction = 0.005;
   // Shape types to mesh; a type left out is skipped with a counted warning.
   bool planes = true, spheres = true, cylinders = true, cones = true, tori = true;
 
@@ -92,6 +99,9 @@ struct MeshResult {
   size_t skipped_regions = 0;    // regions that could not be meshed (see warnings)
   size_t coarsened_regions = 0;  // regions whose size bound was relaxed
   std::vector<std::string> warnings;
+  size_t removed_faces = 0;      // faces removed where two regions claimed the same triangle
+  size_t zipped_vertices = 0;    // open-edge vertices welded onto another region's
+  size_t split_edges = 0;        // open edges split at another region's vertices
   double chordal_tolerance = 0;  // δ used, input units
   double max_edge = 0;           // longest edge allowed on a flat region, input units
 };
