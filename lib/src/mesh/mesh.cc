@@ -671,6 +671,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
   result.split_edges = zip.split_edges;
   // Zipping can close a flap in turn.
   result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
+  result.non_manifold_removed = internal::RemoveNonManifoldFaces(result.mesh, face_region);
   internal::CompactVertices(result.mesh, free_edges);
   internal::Orient(result.mesh, face_region, viewpoint);
   result.checks = CheckMesh(result.mesh, &free_edges);

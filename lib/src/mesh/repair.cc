@@ -15,6 +15,22 @@ using Eigen::Vector3d;
 
 int64_t Key(int a, int b) { return (static_cast<int64_t>(a) << 32) | static_cast<uint32_t>(b); }
 
+// Removes the faces marked in `drop`, keeping the per-face arrays in step.
+void DropFaces(const std::vector<uint8_t>& drop, TriangleMesh& mesh,
+               std::vector<int>& face_region) {
+  size_t out = 0;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (drop[f]) continue;
+    mesh.faces[out] = mesh.faces[f];
+    mesh.face_primitive[out] = mesh.face_primitive[f];
+    face_region[out] = face_region[f];
+    ++out;
+  }
+  mesh.faces.resize(out);
+  mesh.face_primitive.resize(out);
+  face_region.resize(out);
+}
+
 }  // namespace
 
 size_t FlipCaps(const std::vector<Vector3d>& vertices, std::vector<std::array<int, 3>>& triangles,
@@ -91,17 +107,7 @@ size_t RemoveDoubledFaces(TriangleMesh& mesh, std::vector<int>& face_region) {
     for (size_t f : faces) drop[f] = 1, ++removed;
   }
   if (removed == 0) return 0;
-  size_t out = 0;
-  for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    if (drop[f]) continue;
-    mesh.faces[out] = mesh.faces[f];
-    mesh.face_primitive[out] = mesh.face_primitive[f];
-    face_region[out] = face_region[f];
-    ++out;
-  }
-  mesh.faces.resize(out);
-  mesh.face_primitive.resize(out);
-  face_region.resize(out);
+  DropFaces(drop, mesh, face_region);
   return removed;
 }
 
@@ -379,6 +385,51 @@ ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
     if (merged == 0 && split == 0) break;
   }
   return stats;
+}
+
+size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region) {
+  std::map<std::pair<int32_t, int32_t>, std::vector<int>> edges;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const int32_t a = mesh.faces[f][i], b = mesh.faces[f][(i + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(f));
+    }
+  }
+  std::unordered_map<int, size_t> region_size;
+  for (int r : face_region) ++region_size[r];
+  std::vector<uint8_t> drop(mesh.faces.size(), 0);
+  size_t removed = 0;
+  for (const auto& [key, all] : edges) {
+    std::vector<int> faces;
+    for (int f : all) {
+      if (!drop[f]) faces.push_back(f);
+    }
+    if (faces.size() <= 2) continue;
+    // Regions on the edge: the ones that run through it first, then the larger.
+    std::map<int, std::vector<int>> by_region;
+    for (int f : faces) by_region[face_region[f]].push_back(f);
+    std::vector<std::pair<int, std::vector<int>>> order(by_region.begin(), by_region.end());
+    std::stable_sort(order.begin(), order.end(), [&](const auto& x, const auto& y) {
+      if (x.second.size() != y.second.size()) return x.second.size() > y.second.size();
+      return region_size[x.first] > region_size[y.first];
+    });
+    // Keep two faces: the first region's (both, or its one and the next region's first).
+    size_t kept = 0;
+    for (const auto& [region, list] : order) {
+      const bool keep = kept == 0 || (kept == 1 && list.size() == 1);
+      for (int f : list) {
+        if (keep && kept < 2) {
+          ++kept;
+        } else {
+          drop[f] = 1;
+          ++removed;
+        }
+      }
+    }
+  }
+  if (removed == 0) return 0;
+  DropFaces(drop, mesh, face_region);
+  return removed;
 }
 
 void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges) {

@@ -53,6 +53,14 @@ struct ZipStats {
 ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
                    std::vector<std::array<int32_t, 2>>& free_edges, double tolerance);
 
+// Leaves every edge at most two faces, where zipping could not: of the regions round such an
+// edge, the one whose interior the edge is (two faces) keeps its faces and a region that merely
+// ends there (one face) loses its face, so a surface that abuts another mid-face (a T) or
+// overshoots the curve they share leaves an open edge (a crack, which the checks count) rather
+// than a non-manifold one; where two regions both run through the edge (they cross), the one
+// with fewer faces loses its faces there. Returns the number of faces removed.
+size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region);
+
 // Drops the vertices no face uses (welded or zipped away) and renumbers the faces and
 // `free_edges` (sorted (lo, hi) pairs, kept sorted).
 void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges);

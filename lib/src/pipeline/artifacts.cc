@@ -197,6 +197,7 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"removed_faces", m.removed_faces},
         {"zipped_vertices", m.zipped_vertices},
         {"split_edges", m.split_edges},
+        {"non_manifold_removed", m.non_manifold_removed},
         {"warnings", m.warnings},
         {"chordal_tolerance", m.chordal_tolerance},
         {"max_edge", m.max_edge},

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "gtest/gtest.h"
+#include "lib/src/mesh/repair.h"
 #include "tests/unit/boundary/true_scenes.h"
 
 namespace primesh::mesh {
@@ -325,6 +326,51 @@ TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
   EXPECT_GE(along, 10u);
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
+}
+
+// A wall standing on the middle of a floor, welded along the line where they meet (as when
+// both sides hold a merged run): the floor's interior edges along it get the wall's faces too,
+// three per edge. The wall, which merely ends there, gives its faces up.
+TEST(MeshStitchTest, ThirdFacesOnAnEdgeAreRemovedFromTheRegionThatEndsThere) {
+  TriangleMesh m;
+  std::vector<int> region;
+  // Vertices: the line x = z = 0 at y = 0..4, the floor's far sides x = ±1, the wall's top z = 1.
+  auto add = [&](double x, double y, double z) {
+    m.vertices.push_back({x, y, z});
+    return static_cast<int32_t>(m.vertices.size() - 1);
+  };
+  std::vector<int32_t> line, left, right, top;
+  for (int k = 0; k <= 4; ++k) {
+    line.push_back(add(0, k, 0));
+    left.push_back(add(-1, k, 0));
+    right.push_back(add(1, k, 0));
+    top.push_back(add(0, k, 1));
+  }
+  auto strip = [&](const std::vector<int32_t>& a, const std::vector<int32_t>& b, int r) {
+    for (int k = 0; k < 4; ++k) {
+      m.faces.push_back({a[k], b[k], b[k + 1]});
+      m.faces.push_back({a[k], b[k + 1], a[k + 1]});
+      for (int i = 0; i < 2; ++i) m.face_primitive.push_back(r), region.push_back(r);
+    }
+  };
+  strip(left, line, 0);   // the floor, x < 0
+  strip(line, right, 0);  // the floor, x > 0
+  strip(top, line, 1);    // the wall
+  ASSERT_EQ(CheckMesh(m).non_manifold_edges, 4u);
+  const size_t removed = internal::RemoveNonManifoldFaces(m, region);
+  EXPECT_EQ(removed, 4u) << "one wall face per edge along the line";
+  const MeshChecks c = CheckMesh(m);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  size_t floor_faces = 0;
+  for (int32_t p : m.face_primitive) floor_faces += p == 0;
+  EXPECT_EQ(floor_faces, 16u) << "the floor keeps every face";
+  // The wall's faces along the line are gone: no wall face has two vertices on it.
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    if (m.face_primitive[f] != 1) continue;
+    int on_line = 0;
+    for (int32_t v : m.faces[f]) on_line += m.vertices[v].z() == 0.0;
+    EXPECT_LT(on_line, 2);
+  }
 }
 
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {

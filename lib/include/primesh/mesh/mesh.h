@@ -58,8 +58,7 @@ struct MeshOptions {
   // Open edges of different regions closer than this, as a fraction of the curves' bounding-box
   // diagonal, are zipped: vertices welded, edges split at the other side's vertices (where the
   // two sides of a curve were not resampled from the same points). Default 0.005 (five times the
-  // default δ); 0 turns
-  // zipping off.
+  // default δ); 0 turns zipping off.
   double zip_tolerance_fraction = 0.005;
   // Shape types to mesh; a type left out is skipped with a counted warning.
   bool planes = true, spheres = true, cylinders = true, cones = true, tori = true;
@@ -99,9 +98,12 @@ struct MeshResult {
   size_t skipped_regions = 0;    // regions that could not be meshed (see warnings)
   size_t coarsened_regions = 0;  // regions whose size bound was relaxed
   std::vector<std::string> warnings;
-  size_t removed_faces = 0;      // faces removed where two regions claimed the same triangle
-  size_t zipped_vertices = 0;    // open-edge vertices welded onto another region's
-  size_t split_edges = 0;        // open edges split at another region's vertices
+  size_t removed_faces = 0;    // faces removed where two regions claimed the same triangle
+  size_t zipped_vertices = 0;  // open-edge vertices welded onto another region's
+  size_t split_edges = 0;      // open edges split at another region's vertices
+  // Faces removed to leave no edge with three or more (where a region abuts another mid-face,
+  // overshoots their shared curve or crosses it); their edges stay open and count as cracks.
+  size_t non_manifold_removed = 0;
   double chordal_tolerance = 0;  // δ used, input units
   double max_edge = 0;           // longest edge allowed on a flat region, input units
 };
