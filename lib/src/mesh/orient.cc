@@ -3,6 +3,7 @@
 #include <map>
 #include <optional>
 #include <queue>
+#include <tuple>
 #include <vector>
 
 #include "Eigen/Geometry"
@@ -24,15 +25,23 @@ void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
       edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), a < b});
     }
   }
-  // Region graph: two regions across a two-face edge want opposite directions there.
-  std::vector<std::vector<std::pair<int, bool>>> graph(regions);  // (other, must flip relative)
+  // Region graph: two regions across a two-face edge want opposite directions there. Each pair
+  // of regions decides by the majority of its shared edges (a few edges zipped across a fold
+  // must not outvote the curve), and the regions are visited strongest pair first (a maximum
+  // spanning tree), so that a weakly joined region does not decide for a strongly joined one.
+  std::map<std::pair<int, int>, int> balance;  // (ra < rb) → edges wanting a flip − the others
   for (const auto& [key, faces] : edges) {
     if (faces.size() != 2) continue;
     const int ra = face_region[faces[0].first], rb = face_region[faces[1].first];
     if (ra == rb) continue;
     const bool same = faces[0].second == faces[1].second;
-    graph[ra].push_back({rb, same});
-    graph[rb].push_back({ra, same});
+    balance[{std::min(ra, rb), std::max(ra, rb)}] += same ? 1 : -1;
+  }
+  std::vector<std::vector<std::tuple<int, bool, int>>> graph(regions);  // (other, flip, weight)
+  for (const auto& [pair, b] : balance) {
+    if (b == 0) continue;
+    graph[pair.first].push_back({pair.second, b > 0, std::abs(b)});
+    graph[pair.second].push_back({pair.first, b > 0, std::abs(b)});
   }
   std::vector<int> flip(regions, -1), component(regions, -1);
   int components = 0;
@@ -40,17 +49,22 @@ void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
     if (flip[r] >= 0) continue;
     flip[r] = 0;
     component[r] = components;
-    std::queue<int> queue;
-    queue.push(r);
-    while (!queue.empty()) {
-      const int x = queue.front();
-      queue.pop();
-      for (const auto& [y, same] : graph[x]) {
-        if (flip[y] >= 0) continue;
-        flip[y] = flip[x] ^ static_cast<int>(same);
-        component[y] = components;
-        queue.push(y);
+    // (weight, region to reach, its flip); ties broken by the region index, for determinism.
+    std::priority_queue<std::tuple<int, int, int>> queue;
+    auto push = [&](int x) {
+      for (const auto& [y, must_flip, weight] : graph[x]) {
+        if (flip[y] < 0) queue.push({weight, -y, flip[x] ^ static_cast<int>(must_flip)});
       }
+    };
+    push(r);
+    while (!queue.empty()) {
+      const auto [weight, negative_y, y_flip] = queue.top();
+      queue.pop();
+      const int y = -negative_y;
+      if (flip[y] >= 0) continue;
+      flip[y] = y_flip;
+      component[y] = components;
+      push(y);
     }
     ++components;
   }
