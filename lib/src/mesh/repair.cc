@@ -215,6 +215,18 @@ double CellSize(const TriangleMesh& mesh, const std::vector<OpenEdge>& open, dou
   return std::max(tolerance, sum / static_cast<double>(std::max<size_t>(1, open.size())));
 }
 
+// Whether the face `after` (an edit of `before`) still faces within about 84° of the way it
+// did, so that a zip does not fold a face over its neighbours.
+bool KeepsFacing(const TriangleMesh& mesh, const std::array<int32_t, 3>& before,
+                 const std::array<int32_t, 3>& after) {
+  auto normal = [&](const std::array<int32_t, 3>& t) {
+    return (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+        .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+  };
+  const Vector3d n0 = normal(before), n1 = normal(after);
+  return n0.dot(n1) > 0.1 * n0.norm() * n1.norm();
+}
+
 // Faces per undirected edge, kept up to date while a pass edits the mesh.
 class EdgeCount {
  public:
@@ -262,6 +274,10 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
       for (int32_t y : t) {
         if (y != u) moved[y] = count(u, y);
       }
+      // Nor may a face turn over (or nearly vanish): it would fold onto its neighbours.
+      std::array<int32_t, 3> after = t;
+      for (int32_t& v : after) v = v == u ? w : v;
+      if (!KeepsFacing(mesh, t, after)) return false;
     }
     for (const auto& [y, c] : moved) {
       if (c + count(w, y) > 2) return false;
@@ -353,7 +369,10 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
     for (const auto& [s, v] : on) chain.push_back(v);
     chain.push_back(e.b);
     bool fits = true;
-    for (size_t k = 0; k + 1 < chain.size(); ++k) fits &= count(chain[k], chain[k + 1]) < 2;
+    for (size_t k = 0; k + 1 < chain.size(); ++k) {
+      fits &= count(chain[k], chain[k + 1]) < 2;
+      fits &= KeepsFacing(mesh, t, {chain[k], chain[k + 1], apex});
+    }
     if (!fits) continue;
     touched[e.face] = 1;
     count.Add(t, -1);
