@@ -197,13 +197,20 @@ void RemoveSpikes(Boundary& b) {
     for (size_t k = 0; k < p.size() && p.size() >= 3;) {
       const size_t n = p.size(), prev = (k + n - 1) % n, next = (k + 1) % n;
       const Vector3d a = p[prev] - p[k], c = p[next] - p[k];
+      // A repeated point (both sides of a spike resampled onto the same place) goes too.
+      const bool repeated = p[k] == p[prev] || p[k] == p[next] || p[prev] == p[next];
       const bool spike = a.dot(c) > 0.0 && a.cross(c).norm() <= kSine * a.norm() * c.norm();
-      if (!spike && p[prev] != p[next]) {
+      if (!spike && !repeated) {
         ++k;
         continue;
       }
-      // The edge prev → next is free only where both edges it replaces were.
-      free_edge[prev] = free_edge[prev] && free_edge[k];
+      // The edge prev → next is free only where both edges it replaces were, but an edge of
+      // length zero has no say.
+      if (p[k] == p[prev]) {
+        free_edge[prev] = free_edge[k];
+      } else if (p[k] != p[next]) {
+        free_edge[prev] = free_edge[prev] && free_edge[k];
+      }
       p.erase(p.begin() + static_cast<long>(k));
       free_edge.erase(free_edge.begin() + static_cast<long>(k));
       changed = true;

@@ -272,6 +272,28 @@ TEST(MeshStitchTest, ZigZagSharedCurveLeavesNoDoubledFlaps) {
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 0.04);
 }
 
+// A shared run that folds back over itself, as ShareRuns leaves it where a side's loop ran out
+// along its neighbour and back: from y = 1 down to the corner y = 0 and back up to y = 0.5, where
+// both loops leave the edge. Both sides hold the same zero-width spike on [0, 0.5], each side's
+// triangulation filled it with slivers (before: 6 degenerate triangles, 2 cracks, and each
+// side's area 1 instead of 3/4). Without the spike each side is a trapezoid of area 3/4.
+TEST(MeshStitchTest, FoldedSharedRunLeavesNoSlivers) {
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  for (int k = 1; k <= 5; ++k) run.push_back({0, k / 10.0, 0});
+  const MeshResult m = MeshOf(FloorAndWall(run));
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges << " non-manifold edges";
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(m.non_manifold_removed, 0u) << "fixed where it arose, not by removing faces";
+  EXPECT_NEAR(Area(m.mesh, 0), 0.75, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 0.75, 1e-6);
+}
+
 // The two sides of the edge sampled apart, as when ShareRuns finds no partner for a run (an
 // outline loop along its neighbour, or corners each side placed on its own): the floor's run
 // has 11 points, the wall's 8, a little off the floor's line. Unzipped, every edge along it is
