@@ -356,8 +356,9 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
       if (std::all_of(r.begin(), r.end(), [&](int x) { return x == region; })) return;
       const Vector3d& p = mesh.vertices[v];
       const double s = (p - a).dot(ab) / (length * length);
-      // Ends within the merge tolerance of a or b would have been merged onto them.
-      if (s * length <= 0.5 * reach || (1.0 - s) * length <= 0.5 * reach) return;
+      // Not at the very ends: a vertex there is a or b's to weld with, or already their
+      // neighbour along the other side (which is why the weld was not made).
+      if (s <= 0.01 || s >= 0.99) return;
       if ((a + s * ab - p).norm() > reach) return;
       if (count(v, apex) > 0) return;  // the fan's spoke would be a third face's edge
       on.push_back({s, v});
