@@ -350,6 +350,25 @@ TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
 }
 
+// A cap (a vertex a millionth of its long edge off it) and the triangle across that edge: the
+// flip leaves two proper triangles over the same quad, the cap's short edges kept.
+TEST(MeshStitchTest, CapIsFlippedAcrossItsLongEdge) {
+  const std::vector<Eigen::Vector3d> v = {{0, 0, 0}, {2, 0, 0}, {1, 1e-6, 0}, {1, -1, 0}};
+  std::vector<std::array<int, 3>> t = {{0, 1, 2}, {0, 3, 1}};
+  EXPECT_EQ(internal::FlipCaps(v, t), 1u);
+  ASSERT_EQ(t.size(), 2u);
+  double area = 0.0;
+  for (const auto& f : t) {
+    const Eigen::Vector3d n = (v[f[1]] - v[f[0]]).cross(v[f[2]] - v[f[0]]);
+    EXPECT_GT(n.z(), 0.0) << "facing as before";
+    area += 0.5 * n.norm();
+    std::array<int, 3> sorted = f;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_TRUE(sorted == (std::array<int, 3>{0, 2, 3}) || sorted == (std::array<int, 3>{1, 2, 3}));
+  }
+  EXPECT_NEAR(area, 1.0 + 1e-6, 1e-9);
+}
+
 // A wall standing on the middle of a floor, welded along the line where they meet (as when
 // both sides hold a merged run): the floor's interior edges along it get the wall's faces too,
 // three per edge. The wall, which merely ends there, gives its faces up.
