@@ -146,7 +146,7 @@ class OpenVertices {
  public:
   OpenVertices(const TriangleMesh& mesh, const std::vector<int>& face_region,
                const std::vector<OpenEdge>& open, double cell)
-      : mesh_(mesh), cell_(cell) {
+      : cell_(cell) {
     for (const OpenEdge& e : open) {
       for (int32_t v : {e.a, e.b}) {
         std::vector<int>& r = regions_[v];
@@ -196,7 +196,6 @@ class OpenVertices {
   }
   int64_t CellOf(const Vector3d& p) const { return Hash(Cell(p)); }
 
-  const TriangleMesh& mesh_;
   double cell_;
   std::unordered_map<int64_t, std::vector<int32_t>> grid_;
   std::unordered_map<int32_t, std::vector<int>> regions_;
