@@ -230,21 +230,96 @@ bool KeepsFacing(const TriangleMesh& mesh, const std::array<int32_t, 3>& before,
 class EdgeCount {
  public:
   explicit EdgeCount(const TriangleMesh& mesh) {
-    for (const std::array<int32_t, 3>& t : mesh.faces) Add(t, 1);
+    for (size_t f = 0; f < mesh.faces.size(); ++f) Add(mesh.faces[f], static_cast<int>(f), 1);
   }
-  void Add(const std::array<int32_t, 3>& t, int delta) {
-    for (int i = 0; i < 3; ++i) count_[Key(t[i], t[(i + 1) % 3])] += delta;
+  // delta +1 adds face f (with vertices t) to its edges, −1 removes it.
+  void Add(const std::array<int32_t, 3>& t, int f, int delta) {
+    for (int i = 0; i < 3; ++i) {
+      std::vector<int>& list = faces_[Key(t[i], t[(i + 1) % 3])];
+      if (delta > 0) {
+        list.push_back(f);
+      } else {
+        list.erase(std::remove(list.begin(), list.end(), f), list.end());
+      }
+    }
   }
-  int operator()(int32_t a, int32_t b) const {
-    auto it = count_.find(Key(a, b));
-    return it == count_.end() ? 0 : it->second;
+  int operator()(int32_t a, int32_t b) const { return static_cast<int>(Faces(a, b).size()); }
+  const std::vector<int>& Faces(int32_t a, int32_t b) const {
+    static const std::vector<int> kNone;
+    auto it = faces_.find(Key(a, b));
+    return it == faces_.end() ? kNone : it->second;
+  }
+  template <typename Visit>
+  void ForEach(Visit visit) const {
+    for (const auto& [key, list] : faces_) visit(list);
   }
 
  private:
   static int64_t Key(int32_t a, int32_t b) {
     return (static_cast<int64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
   }
-  std::unordered_map<int64_t, int> count_;
+  std::unordered_map<int64_t, std::vector<int>> faces_;
+};
+
+bool Runs(const std::array<int32_t, 3>& t, int32_t a, int32_t b) {
+  for (int i = 0; i < 3; ++i) {
+    if (t[i] == a && t[(i + 1) % 3] == b) return true;
+  }
+  return false;
+}
+
+// How each pair of regions is oriented relative to the other, by the vote of the edges they
+// share (as Orient will decide it): a zip that would join them the other way is not made, or
+// it would leave an edge whose two faces run it the same way.
+class PairVotes {
+ public:
+  PairVotes(const TriangleMesh& mesh, const std::vector<int>& face_region, const EdgeCount& count)
+      : mesh_(mesh), face_region_(face_region) {
+    count.ForEach([&](const std::vector<int>& faces) {
+      if (faces.size() != 2) return;
+      const auto& t = mesh.faces[faces[0]];
+      for (int i = 0; i < 3; ++i) {
+        const int32_t a = t[i], b = t[(i + 1) % 3];
+        if (std::find(mesh.faces[faces[1]].begin(), mesh.faces[faces[1]].end(), a) ==
+                mesh.faces[faces[1]].end() ||
+            std::find(mesh.faces[faces[1]].begin(), mesh.faces[faces[1]].end(), b) ==
+                mesh.faces[faces[1]].end()) {
+          continue;
+        }
+        Vote(face_region[faces[0]], true, face_region[faces[1]], Runs(mesh.faces[faces[1]], a, b));
+        return;
+      }
+    });
+  }
+  // Whether a face of region ra running the edge forward (or not) and one of rb running it
+  // `b_forward` agree with the pair's vote so far.
+  bool Agrees(int ra, bool a_forward, int rb, bool b_forward) const {
+    if (ra == rb) return a_forward != b_forward;
+    auto it = balance_.find({std::min(ra, rb), std::max(ra, rb)});
+    const int b = it == balance_.end() ? 0 : it->second;
+    const bool same = a_forward == b_forward;
+    return b == 0 || (b > 0) == same;
+  }
+  void Vote(int ra, bool a_forward, int rb, bool b_forward) {
+    if (ra == rb) return;
+    balance_[{std::min(ra, rb), std::max(ra, rb)}] += a_forward == b_forward ? 1 : -1;
+  }
+  // Whether face `t` of region `r`, about to run edge (a, b), agrees with the face already on
+  // that edge (if one of another region is); records the vote when `record`.
+  bool Check(const std::array<int32_t, 3>& t, int r, int32_t a, int32_t b, const EdgeCount& count,
+             bool record) {
+    const std::vector<int>& on = count.Faces(a, b);
+    if (on.size() != 1) return true;
+    const int g = on[0];
+    const bool ok = Agrees(r, Runs(t, a, b), face_region_[g], Runs(mesh_.faces[g], a, b));
+    if (ok && record) Vote(r, Runs(t, a, b), face_region_[g], Runs(mesh_.faces[g], a, b));
+    return ok;
+  }
+
+ private:
+  const TriangleMesh& mesh_;
+  const std::vector<int>& face_region_;
+  std::map<std::pair<int, int>, int> balance_;
 };
 
 // One pass of vertex-onto-vertex welding; returns the number of vertices merged away. A merge
@@ -259,6 +334,7 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
     for (int32_t v : mesh.faces[f]) faces_of[v].push_back(static_cast<int>(f));
   }
   EdgeCount count(mesh);
+  PairVotes votes(mesh, face_region, count);
   std::vector<int32_t> ends;
   for (const OpenEdge& e : open) ends.push_back(e.a), ends.push_back(e.b);
   std::sort(ends.begin(), ends.end());
@@ -277,6 +353,9 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
       std::array<int32_t, 3> after = t;
       for (int32_t& v : after) v = v == u ? w : v;
       if (!KeepsFacing(mesh, t, after)) return false;
+      for (int32_t y : after) {
+        if (y != w && !votes.Check(after, face_region[f], w, y, count, false)) return false;
+      }
     }
     for (const auto& [y, c] : moved) {
       if (c + count(w, y) > 2) return false;
@@ -297,9 +376,12 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
     for (const auto& [d, w] : near) {
       if (!can_merge(u, w)) continue;
       for (int f : faces_of[u]) {
-        count.Add(mesh.faces[f], -1);
+        count.Add(mesh.faces[f], f, -1);
         for (int32_t& v : mesh.faces[f]) v = v == u ? w : v;
-        count.Add(mesh.faces[f], 1);
+        for (int32_t y : mesh.faces[f]) {
+          if (y != w) votes.Check(mesh.faces[f], face_region[f], w, y, count, true);
+        }
+        count.Add(mesh.faces[f], f, 1);
         faces_of[w].push_back(f);
       }
       faces_of[u].clear();
@@ -332,6 +414,7 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
   if (open.empty()) return 0;
   const OpenVertices index(mesh, face_region, open, CellSize(mesh, open, tolerance));
   EdgeCount count(mesh);
+  PairVotes votes(mesh, face_region, count);
   std::vector<uint8_t> touched(mesh.faces.size(), 0);
   size_t splits = 0;
   for (const OpenEdge& e : open) {
@@ -370,17 +453,22 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
     chain.push_back(e.b);
     bool fits = true;
     for (size_t k = 0; k + 1 < chain.size(); ++k) {
+      const std::array<int32_t, 3> piece = {chain[k], chain[k + 1], apex};
       fits &= count(chain[k], chain[k + 1]) < 2;
-      fits &= KeepsFacing(mesh, t, {chain[k], chain[k + 1], apex});
+      fits &= KeepsFacing(mesh, t, piece);
+      fits &= votes.Check(piece, region, chain[k], chain[k + 1], count, false);
     }
     if (!fits) continue;
+    for (size_t k = 0; k + 1 < chain.size(); ++k) {
+      votes.Check({chain[k], chain[k + 1], apex}, region, chain[k], chain[k + 1], count, true);
+    }
     touched[e.face] = 1;
-    count.Add(t, -1);
+    count.Add(t, e.face, -1);
     mesh.faces[e.face] = {chain[0], chain[1], apex};
-    count.Add(mesh.faces[e.face], 1);
+    count.Add(mesh.faces[e.face], e.face, 1);
     for (size_t k = 1; k + 1 < chain.size(); ++k) {
       mesh.faces.push_back({chain[k], chain[k + 1], apex});
-      count.Add(mesh.faces.back(), 1);
+      count.Add(mesh.faces.back(), static_cast<int>(mesh.faces.size() - 1), 1);
       mesh.face_primitive.push_back(mesh.face_primitive[e.face]);
       face_region.push_back(region);
       touched.push_back(1);

@@ -47,6 +47,9 @@ struct ZipStats {
 // Zips the open edges (one face) of different regions that lie within `tolerance` (input units)
 // of each other, vertex onto vertex, then vertex into edge, until nothing changes. A vertex moves
 // at most `tolerance`; an edge is split only at vertices within a quarter of its length of it.
+// A zip is refused where it would give an edge a third face, turn a face over, or join two
+// regions the other way round from the edges they already share (Orient could then not make
+// both sides of the new edge run it in opposite directions).
 // Edges of `free_edges` (sorted (lo, hi) pairs: curve edges without a neighbour) are left open;
 // the list follows merged vertices. `face_region` stays one per face. Vertices merged away are
 // left in place, unreferenced.
