@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "charts.h"
 #include "primesh/core/absl_compat.h"
+#include "repair.h"
 #include "triangulate.h"
 
 namespace primesh::mesh {
@@ -178,6 +179,45 @@ Boundary Resample(const optimize::Curve& curve, const std::vector<double>& edge_
     s += len;
   }
   return out;
+}
+
+// Removes the folds of a boundary: points where the curve turns back on itself (an angle below
+// about 0.06°). ShareRuns merges both sides of a curve into one sequence, and where a side's
+// loop ran out along its neighbour and back, both sides hold the same zero-width spike; each
+// side's triangulation then fills it with slivers, and the weld glues them together (edges with
+// four faces). A spike bounds no area, so removing its tip, and the new tips in turn, loses
+// nothing; it depends only on the points, so both sides remove the same ones.
+void RemoveSpikes(Boundary& b) {
+  constexpr double kSine = 1e-3;
+  std::vector<Vector3d>& p = b.points;
+  std::vector<uint8_t>& free_edge = b.free_edge;
+  bool changed = true;
+  while (changed && p.size() >= 3) {
+    changed = false;
+    for (size_t k = 0; k < p.size() && p.size() >= 3;) {
+      const size_t n = p.size(), prev = (k + n - 1) % n, next = (k + 1) % n;
+      const Vector3d a = p[prev] - p[k], c = p[next] - p[k];
+      // A repeated point (both sides of a spike resampled onto the same place) goes too.
+      const bool repeated = p[k] == p[prev] || p[k] == p[next] || p[prev] == p[next];
+      const bool spike = a.dot(c) > 0.0 && a.cross(c).norm() <= kSine * a.norm() * c.norm();
+      if (!spike && !repeated) {
+        ++k;
+        continue;
+      }
+      // The edge prev → next is free only where both edges it replaces were, but an edge of
+      // length zero has no say.
+      if (p[k] == p[prev]) {
+        free_edge[prev] = free_edge[k];
+      } else if (p[k] != p[next]) {
+        free_edge[prev] = free_edge[prev] && free_edge[k];
+      }
+      p.erase(p.begin() + static_cast<long>(k));
+      free_edge.erase(free_edge.begin() + static_cast<long>(k));
+      changed = true;
+      if (k > 0) --k;  // the previous point may be a tip now
+    }
+  }
+  if (p.size() < 3) p.clear(), free_edge.clear();
 }
 
 // One triangulated region before welding.
@@ -497,6 +537,9 @@ absl::Status MeshOptions::Validate() const {
   if (!(curve_simplify_factor >= 0 && curve_simplify_factor <= 100)) {
     return absl::InvalidArgumentError("curve_simplify_factor must be in [0, 100]");
   }
+  if (!(zip_tolerance_fraction >= 0 && zip_tolerance_fraction < 0.1)) {
+    return absl::InvalidArgumentError("zip_tolerance_fraction must be in [0, 0.1)");
+  }
   if (max_vertices_per_region < 100) {
     return absl::InvalidArgumentError("max_vertices_per_region must be at least 100");
   }
@@ -556,6 +599,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
   for (const optimize::Curve& c : curves.curves) {
     Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance,
                           shared_runs);
+    RemoveSpikes(b);
     if (b.points.size() >= 3) boundaries[c.primitive].push_back(std::move(b));
   }
 
@@ -587,6 +631,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
     for (Piece& piece : mesher.pieces) {
       ++result.regions;
       result.coarsened_regions += piece.relaxed;
+      internal::FlipCaps(piece.vertices, piece.triangles);
       // Orient the piece along its shape's normal.
       double agree = 0;
       for (const std::array<int, 3>& t : piece.triangles) {
@@ -613,8 +658,6 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
       ++region_id;
     }
   }
-  internal::Orient(result.mesh, face_region, viewpoint);
-
   std::vector<std::array<int32_t, 2>> free_edges;
   for (const std::vector<Boundary>& list : boundaries) {
     for (const Boundary& b : list) {
@@ -628,6 +671,16 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
     }
   }
   std::sort(free_edges.begin(), free_edges.end());
+  result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
+  const internal::ZipStats zip = internal::ZipCracks(result.mesh, face_region, free_edges,
+                                                     options.zip_tolerance_fraction * diagonal);
+  result.zipped_vertices = zip.merged_vertices;
+  result.split_edges = zip.split_edges;
+  // Zipping can close a flap in turn.
+  result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
+  result.non_manifold_removed = internal::RemoveNonManifoldFaces(result.mesh, face_region);
+  internal::CompactVertices(result.mesh, free_edges);
+  internal::Orient(result.mesh, face_region, viewpoint);
   result.checks = CheckMesh(result.mesh, &free_edges);
   context.ReportProgress("mesh", 1.0);
   return result;

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "gtest/gtest.h"
+#include "lib/src/mesh/repair.h"
 #include "tests/unit/boundary/true_scenes.h"
 
 namespace primesh::mesh {
@@ -190,6 +191,227 @@ TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {
   const double quarter = M_PI * M_PI * major * minor;
   EXPECT_GT(area, 0.8 * quarter);
   EXPECT_LT(area, 1.02 * quarter);
+}
+
+// Two unit squares meeting at a right angle along the y axis: the floor z = 0 (x ≥ 0) and the
+// wall x = 0 (z ≥ 0), with closed curves whose run along the shared edge is given (from y = 1 to
+// y = 0 as the floor holds it; the wall holds it reversed, as ShareRuns leaves them).
+struct TwoPlanes {
+  detect::Detection detection;
+  optimize::OptimizedCurves curves;
+};
+
+TwoPlanes FloorAndWall(const std::vector<Eigen::Vector3d>& shared) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  auto add = [&](int primitive, std::vector<Eigen::Vector3d> free_part,
+                 std::vector<Eigen::Vector3d> run) {
+    optimize::Curve c{
+        .primitive = primitive, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+    for (const Eigen::Vector3d& p : free_part) {
+      c.points.push_back(p);
+      c.kinds.push_back(optimize::PointKind::kRegular);
+      c.adjacent.push_back({});
+    }
+    for (const Eigen::Vector3d& p : run) {
+      c.points.push_back(p);
+      c.kinds.push_back(optimize::PointKind::kIntersection);
+      c.adjacent.push_back({1 - primitive});
+    }
+    t.curves.curves.push_back(std::move(c));
+  };
+  std::vector<Eigen::Vector3d> reversed(shared.rbegin(), shared.rend());
+  add(0, {{1, 0, 0}, {1, 1, 0}}, shared);
+  add(1, {{0, 1, 1}, {0, 0, 1}}, reversed);
+  return t;
+}
+
+MeshResult MeshOf(const TwoPlanes& t, const MeshOptions& options = {}) {
+  RunContext context;
+  absl::StatusOr<MeshResult> m = BuildMesh(t.detection, t.curves, options, std::nullopt, context);
+  EXPECT_TRUE(m.ok()) << m.status();
+  return m.ok() ? *m : MeshResult{};
+}
+
+double Area(const TriangleMesh& m, int primitive) {
+  double area = 0.0;
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    if (m.face_primitive[f] != primitive) continue;
+    const Eigen::Vector3d& a = m.vertices[m.faces[f][0]];
+    area += 0.5 * (m.vertices[m.faces[f][1]] - a).cross(m.vertices[m.faces[f][2]] - a).norm();
+  }
+  return area;
+}
+
+// Every other point of the shared run lies off the edge, outside both squares (x < 0 and
+// z < 0), as noise leaves a merged run: in each side's chart it bulges out of the region, so
+// each side's triangulation keeps the triangle between it and its two neighbours, and the weld
+// glued the two copies into flaps (before: 9 edges with four faces).
+TEST(MeshStitchTest, ZigZagSharedCurveLeavesNoDoubledFlaps) {
+  std::vector<Eigen::Vector3d> run;
+  constexpr int kPoints = 19;
+  for (int k = 0; k < kPoints; ++k) {
+    const double y = 1.0 - static_cast<double>(k) / (kPoints - 1);
+    const double off = k % 2 == 1 ? 0.05 : 0.0;
+    run.push_back({-off, y, -off});
+  }
+  const MeshResult m = MeshOf(FloorAndWall(run));
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges << " non-manifold edges";
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  // Each side still covers its square, give or take the bulges of its curve (9 triangles of
+  // base 1/9 and height 0.05·√2: 0.035).
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 0.04);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 0.04);
+}
+
+// A shared run that folds back over itself, as ShareRuns leaves it where a side's loop ran out
+// along its neighbour and back: from y = 1 down to the corner y = 0 and back up to y = 0.5, where
+// both loops leave the edge. Both sides hold the same zero-width spike on [0, 0.5], each side's
+// triangulation filled it with slivers (before: 6 degenerate triangles, 2 cracks, and each
+// side's area 1 instead of 3/4). Without the spike each side is a trapezoid of area 3/4.
+TEST(MeshStitchTest, FoldedSharedRunLeavesNoSlivers) {
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  for (int k = 1; k <= 5; ++k) run.push_back({0, k / 10.0, 0});
+  const MeshResult m = MeshOf(FloorAndWall(run));
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges << " non-manifold edges";
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(m.non_manifold_removed, 0u) << "fixed where it arose, not by removing faces";
+  EXPECT_NEAR(Area(m.mesh, 0), 0.75, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 0.75, 1e-6);
+}
+
+// The two sides of the edge sampled apart, as when ShareRuns finds no partner for a run (an
+// outline loop along its neighbour, or corners each side placed on its own): the floor's run
+// has 11 points, the wall's 8, a little off the floor's line. Unzipped, every edge along it is
+// open (a crack) on both sides.
+TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
+  std::vector<Eigen::Vector3d> floor_run, wall_run;
+  for (int k = 0; k <= 10; ++k) floor_run.push_back({0, 1.0 - k / 10.0, 0});
+  for (int k = 0; k <= 7; ++k) {
+    const double y = 1.0 - k / 7.0;
+    // The ends coincide with the floor's but for a rounding-sized gap; inner points sit 1e-4 off.
+    const double off = (k == 0 || k == 7) ? 1e-9 : 1e-4;
+    wall_run.push_back({-off, y, off});
+  }
+  TwoPlanes t = FloorAndWall(floor_run);
+  {
+    // The wall's curve with its own run (FloorAndWall gave it the floor's, reversed).
+    const TwoPlanes w = FloorAndWall(wall_run);
+    t.curves.curves[1] = w.curves.curves[1];
+  }
+  MeshOptions unzipped;
+  unzipped.zip_tolerance_fraction = 0;
+  EXPECT_GE(MeshOf(t, unzipped).checks.crack_edges, 17u) << "the sides' edges, all open";
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_GT(m.split_edges + m.zipped_vertices, 0u);
+  // Along the shared edge every mesh edge has one floor face and one wall face.
+  std::map<std::pair<int, int>, std::vector<int>> edges;
+  for (size_t f = 0; f < m.mesh.faces.size(); ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const int a = m.mesh.faces[f][i], b = m.mesh.faces[f][(i + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back(m.mesh.face_primitive[f]);
+    }
+  }
+  auto on_edge = [&](int v) {
+    return std::abs(m.mesh.vertices[v].x()) < 1e-3 && std::abs(m.mesh.vertices[v].z()) < 1e-3;
+  };
+  size_t along = 0;
+  for (const auto& [e, prims] : edges) {
+    if (!on_edge(e.first) || !on_edge(e.second)) continue;
+    ++along;
+    std::vector<int> sorted = prims;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted, (std::vector<int>{0, 1})) << "edge " << e.first << "-" << e.second;
+  }
+  EXPECT_GE(along, 10u);
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
+}
+
+// A cap (a vertex a millionth of its long edge off it) and the triangle across that edge: the
+// flip leaves two proper triangles over the same quad, the cap's short edges kept.
+TEST(MeshStitchTest, CapIsFlippedAcrossItsLongEdge) {
+  const std::vector<Eigen::Vector3d> v = {{0, 0, 0}, {2, 0, 0}, {1, 1e-6, 0}, {1, -1, 0}};
+  std::vector<std::array<int, 3>> t = {{0, 1, 2}, {0, 3, 1}};
+  EXPECT_EQ(internal::FlipCaps(v, t), 1u);
+  ASSERT_EQ(t.size(), 2u);
+  double area = 0.0;
+  for (const auto& f : t) {
+    const Eigen::Vector3d n = (v[f[1]] - v[f[0]]).cross(v[f[2]] - v[f[0]]);
+    EXPECT_GT(n.z(), 0.0) << "facing as before";
+    area += 0.5 * n.norm();
+    std::array<int, 3> sorted = f;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_TRUE(sorted == (std::array<int, 3>{0, 2, 3}) || sorted == (std::array<int, 3>{1, 2, 3}));
+  }
+  EXPECT_NEAR(area, 1.0 + 1e-6, 1e-9);
+}
+
+// A wall standing on the middle of a floor, welded along the line where they meet (as when
+// both sides hold a merged run): the floor's interior edges along it get the wall's faces too,
+// three per edge. The wall, which merely ends there, gives its faces up.
+TEST(MeshStitchTest, ThirdFacesOnAnEdgeAreRemovedFromTheRegionThatEndsThere) {
+  TriangleMesh m;
+  std::vector<int> region;
+  // Vertices: the line x = z = 0 at y = 0..4, the floor's far sides x = ±1, the wall's top z = 1.
+  auto add = [&](double x, double y, double z) {
+    m.vertices.push_back({x, y, z});
+    return static_cast<int32_t>(m.vertices.size() - 1);
+  };
+  std::vector<int32_t> line, left, right, top;
+  for (int k = 0; k <= 4; ++k) {
+    line.push_back(add(0, k, 0));
+    left.push_back(add(-1, k, 0));
+    right.push_back(add(1, k, 0));
+    top.push_back(add(0, k, 1));
+  }
+  auto strip = [&](const std::vector<int32_t>& a, const std::vector<int32_t>& b, int r) {
+    for (int k = 0; k < 4; ++k) {
+      m.faces.push_back({a[k], b[k], b[k + 1]});
+      m.faces.push_back({a[k], b[k + 1], a[k + 1]});
+      for (int i = 0; i < 2; ++i) m.face_primitive.push_back(r), region.push_back(r);
+    }
+  };
+  strip(left, line, 0);   // the floor, x < 0
+  strip(line, right, 0);  // the floor, x > 0
+  strip(top, line, 1);    // the wall
+  ASSERT_EQ(CheckMesh(m).non_manifold_edges, 4u);
+  const size_t removed = internal::RemoveNonManifoldFaces(m, region);
+  EXPECT_EQ(removed, 4u) << "one wall face per edge along the line";
+  const MeshChecks c = CheckMesh(m);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  size_t floor_faces = 0;
+  for (int32_t p : m.face_primitive) floor_faces += p == 0;
+  EXPECT_EQ(floor_faces, 16u) << "the floor keeps every face";
+  // The wall's faces along the line are gone: no wall face has two vertices on it.
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    if (m.face_primitive[f] != 1) continue;
+    int on_line = 0;
+    for (int32_t v : m.faces[f]) on_line += m.vertices[v].z() == 0.0;
+    EXPECT_LT(on_line, 2);
+  }
 }
 
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {
