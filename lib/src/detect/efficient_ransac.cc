@@ -515,6 +515,10 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   int32_t id = static_cast<int32_t>(shapes_.size());
   for (size_t s = 0; s < shapes_.size(); ++s) {
     if (!boxes_[s].intersects(box)) continue;
+    // A plane joins only planes: the curved shape refitted on a plane and its neighbour flattens
+    // into it (a cone of 88° over a floor), or wraps the edge between them.
+    const bool plane = TypeOf(shape) == ShapeType::kPlane;
+    if ((TypeOf(shapes_[s]) == ShapeType::kPlane) != plane) continue;
     const bool simpler = DegreesOfFreedom(TypeOf(shapes_[s])) < DegreesOfFreedom(TypeOf(shape));
     std::vector<uint32_t> both = support;
     both.insert(both.end(), members_[s].begin(), members_[s].end());
@@ -529,8 +533,8 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
         internal::LargestComponent(DomainCoordinates(*joint, supported), GridFor(*joint, supported))
             .size();
     if (connected < kSamePieceRatio * static_cast<double>(both.size())) continue;
-    // A curved shape that takes over a shape of another type must pass the test each curved
-    // shape passed alone: a cylinder taking in a plane may be wrapping a box's edge.
+    // A curved shape that takes over one of another type must pass the test each curved shape
+    // passed alone: two pieces round a box's edges may make one wrapping shape.
     if (TypeOf(shapes_[s]) != TypeOf(shape) && TypeOf(*joint) != ShapeType::kPlane) {
       std::sort(both.begin(), both.end());
       if (internal::ExplainedByPlanes(*joint, both, ws_, kEdgePlanes, kEdgePlanesRatio,
