@@ -64,10 +64,12 @@ constexpr int kEdgePlanes = 6;
 constexpr double kEdgePlanesRatio = 0.8;
 constexpr int kEdgePlaneTrials = 24;
 // A shape gives way to a more complex one fitted inside its support (Detector::ComplexContender)
-// when that one's connected support is this much larger; minimal sets tried per shape type, each
-// drawn within kComplexWindow support points (in Morton order) of its first point — far enough
-// apart to condition a cone's fit, near enough that a shape wrapped round a box's edges does not
-// pair points of opposite faces — and scored on about this many points of the scoring subsets
+// when that one's connected support is kComplexGain times larger. Per more complex type,
+// kComplexTrials minimal sets, each drawn within kComplexWindow support points (in Morton order) of
+// its first point — far enough apart to condition a cone's fit, near enough that a shape wrapped
+// round a box's edges does not pair points of opposite faces — refitted on at most
+// kComplexRefitPoints of the support's points that support it (at least kComplexMinSupport of
+// the whole support), then scored on about kComplexScorePoints points of the scoring subsets
 // before the best is checked exactly.
 constexpr double kComplexGain = 1.1;
 constexpr int kComplexTrials = 16;
@@ -78,8 +80,8 @@ constexpr uint32_t kComplexScorePoints = 16'384;
 // The band, in units of a point's tolerance, within which a larger shape explains a smaller
 // one's points (Detector::Finish).
 constexpr double kRedundantBand = 2.0;
-// A new shape and an extracted one of its type are one shape when a joint refit supports this
-// fraction of their points.
+// A new shape and an extracted one are one shape when a joint refit explains this fraction of
+// their points as one connected piece.
 constexpr double kSamePieceRatio = 0.9;
 
 size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
