@@ -174,6 +174,13 @@ class Neighborhood {
   bool sorted_ = false;
 };
 
+// The options' bounds for a surface-like neighbourhood.
+internal::SurfaceTest SurfaceTestOf(const EstimateOptions& options) {
+  return {.max_ratio = options.max_eigenvalue_ratio,
+          .min_planarity = options.min_planarity,
+          .min_count = options.min_level_neighbors};
+}
+
 // The result of the level iteration for one point.
 struct PointResult {
   float radius = 0;
@@ -202,9 +209,7 @@ PointResult EstimatePoint(const internal::TreePyramid& pyramid, const cloud::KdT
   result.level = static_cast<uint8_t>(options.max_level);
   if (!(r0 > 0.0)) return result;
 
-  const internal::SurfaceTest test{.max_ratio = options.max_eigenvalue_ratio,
-                                   .min_planarity = options.min_planarity,
-                                   .min_count = options.min_level_neighbors};
+  const internal::SurfaceTest test = SurfaceTestOf(options);
   PcaFit previous;
   bool previous_surface = false;
   double r = r0;
@@ -300,9 +305,7 @@ std::optional<uint32_t> AdoptionSource(
   if (!tree.RadiusAtMost(points[k], radius[*nearest], kMaxNeighborhood, within)) {
     return std::nullopt;
   }
-  const internal::SurfaceTest test{.max_ratio = options.max_eigenvalue_ratio,
-                                   .min_planarity = options.min_planarity,
-                                   .min_count = options.min_level_neighbors};
+  const internal::SurfaceTest test = SurfaceTestOf(options);
   if (!internal::IsSurfaceLike(internal::WeightedPca(points, points[k], within, radius[*nearest]),
                                test)) {
     return std::nullopt;

@@ -82,7 +82,7 @@ struct EstimateOptions {
   // levels wide, and whether two adjacent levels pass and agree is decided by the noise: a third
   // to a half of such a surface's points ended as outliers among neighbours that converged. Points
   // off any surface keep failing: their neighbours did not converge either, or they lie off their
-  // plane. 0 disables. Default 0.5.
+  // plane (4σ when max_offset_sigmas is 0). 0 disables. Default 0.5.
   double adopt_converged_fraction = 0.5;
   NormalOrientation orientation = NormalOrientation::kAuto;
   // Overrides the cloud's viewpoint for kAuto and kTowardsViewpoint.
