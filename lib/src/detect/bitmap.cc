@@ -82,6 +82,12 @@ std::vector<uint32_t> LargestComponent(std::span<const Eigen::Vector2d> uv, cons
   return component;
 }
 
+double PointsPerOccupiedCell(std::span<const Eigen::Vector2d> uv, const CellGrid& grid) {
+  absl::flat_hash_set<uint64_t> cells;
+  for (const Eigen::Vector2d& p : uv) cells.insert(CellGrid::Key(grid.Cell(p)));
+  return cells.empty() ? 0.0 : static_cast<double>(uv.size()) / static_cast<double>(cells.size());
+}
+
 OccupiedCells::OccupiedCells(std::span<const Eigen::Vector2d> uv, CellGrid grid)
     : grid_(std::move(grid)) {
   for (const Eigen::Vector2d& p : uv) cells_.insert(CellGrid::Key(grid_.Cell(p)));

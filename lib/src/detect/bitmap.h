@@ -36,6 +36,9 @@ class CellGrid {
 // cells, in increasing order. Ties between components go to the one found first in point order.
 std::vector<uint32_t> LargestComponent(std::span<const Eigen::Vector2d> uv, const CellGrid& grid);
 
+// The mean number of points in the cells the points `uv` occupy (0 for none).
+double PointsPerOccupiedCell(std::span<const Eigen::Vector2d> uv, const CellGrid& grid);
+
 // The cells a shape's points occupy, to tell whether another point lies on or next to them.
 class OccupiedCells {
  public:

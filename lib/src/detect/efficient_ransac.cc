@@ -81,8 +81,12 @@ constexpr uint32_t kComplexScorePoints = 16'384;
 // one's points (Detector::Finish).
 constexpr double kRedundantBand = 2.0;
 // A new shape and an extracted one are one shape when a joint refit explains this fraction of
-// their points as one connected piece.
+// each one's points as one connected piece.
 constexpr double kSamePieceRatio = 0.9;
+// The least mean number of points per occupied bitmap cell of a shape's support (cells of
+// bitmap_cell_factor × ε): scanned surfaces show 6–60 (room_scan1's sparsest shape 5.7), shells
+// of scattered outliers 1.3–1.5.
+constexpr double kMinPointsPerCell = 3.0;
 
 size_t DerivedMinSupport(size_t inliers) { return std::clamp<size_t>(inliers / 100, 50, 10'000); }
 
@@ -279,6 +283,7 @@ class Detector {
   size_t replaced_at_extraction_ = 0;
   size_t rejected_as_planes_ = 0;
   size_t replaced_by_complex_ = 0;
+  size_t rejected_as_sparse_ = 0;
   size_t failed_extractions_ = 0;
 };
 
@@ -465,16 +470,12 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   }
   double score = 0.0;
   for (uint32_t i : support) score += ws_.SupportWeight(shape, i);
-  if (!known_best && score < runner_up) {
-    Candidate& c = candidates_[best];
-    c.subsets = subset_count();
-    c.tested = static_cast<uint32_t>(remaining_);
-    c.hits = score;
-    return false;
-  }
-  candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
-  // Refit on the connected support, then take the support of the refitted shape (§4.5).
-  for (int pass = 0; pass < 2 && support.size() >= min_support_; ++pass) {
+  const bool goes_back = !known_best && score < runner_up;
+  // Refit on the connected support, then take the support of the refitted shape (§4.5). Also
+  // when the candidate goes back, which it does refitted, with the refitted shape's score: a
+  // minimal set's shape is a few σ off, and a shape barely above ν (a column of 1.2 ν) whose
+  // unrefitted candidates keep losing to inflated estimates would never be taken.
+  for (int pass = 0; pass < 2 && !support.empty(); ++pass) {
     const std::optional<Shape> refit = RefitOn(shape, support);
     if (!refit) break;
     std::vector<uint32_t> refit_support = ConnectedSupport(*refit);
@@ -482,6 +483,16 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     shape = *refit;
     support = std::move(refit_support);
   }
+  if (goes_back) {
+    Candidate& c = candidates_[best];
+    c.shape = shape;
+    c.subsets = subset_count();
+    c.tested = static_cast<uint32_t>(remaining_);
+    c.hits = 0.0;
+    for (uint32_t i : support) c.hits += ws_.SupportWeight(shape, i);
+    return false;
+  }
+  candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
   if (support.size() < min_support_) return false;
   if (TypeOf(shape) != ShapeType::kPlane) {
     if (auto complex = ComplexContender(shape, support)) {
@@ -509,6 +520,14 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     ++rejected_as_planes_;
     return false;
   }
+  // A surface sampled at its own sampling radius puts about ten points in each cell of the bitmap;
+  // a scatter of outliers that happens to lie in a shape's band (a shell inside a sphere, in a
+  // cloud with 10 % uniform outliers) puts one or two.
+  if (internal::PointsPerOccupiedCell(DomainCoordinates(shape, support), GridFor(shape, support)) <
+      kMinPointsPerCell) {
+    ++rejected_as_sparse_;
+    return false;
+  }
   // A piece of a shape already found — the two supports cut apart by the bitmap or the bias test
   // because the first fit was off, or a zone of a cone taken first by a sphere or a cylinder that
   // fits it as well — joins it: when the more complex of the two shapes, refitted on both
@@ -527,14 +546,24 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     const std::optional<Shape> joint = RefitOn(simpler ? shape : shapes_[s], both);
     if (!joint) continue;
     std::vector<uint32_t> supported;
-    for (uint32_t i : both) {
-      if (ws_.Supports(*joint, i)) supported.push_back(i);
+    size_t supported_new = 0;  // the first ones, from `support`
+    for (size_t j = 0; j < both.size(); ++j) {
+      if (!ws_.Supports(*joint, both[j])) continue;
+      supported.push_back(both[j]);
+      if (j < support.size()) ++supported_new;
     }
-    // One connected piece: coplanar panes of a row of windows stay apart.
-    const size_t connected =
-        internal::LargestComponent(DomainCoordinates(*joint, supported), GridFor(*joint, supported))
-            .size();
-    if (connected < kSamePieceRatio * static_cast<double>(both.size())) continue;
+    // One connected piece holding most of each part, not only of the two together: coplanar
+    // panes of a row of windows stay apart, and a pane 20 cm behind a wall of thirty times its
+    // points does not join the wall just because the wall alone is 97 % of both.
+    size_t connected_new = 0, connected_old = 0;
+    for (uint32_t j : internal::LargestComponent(DomainCoordinates(*joint, supported),
+                                                 GridFor(*joint, supported))) {
+      ++(j < supported_new ? connected_new : connected_old);
+    }
+    if (connected_new < kSamePieceRatio * static_cast<double>(support.size()) ||
+        connected_old < kSamePieceRatio * static_cast<double>(members_[s].size())) {
+      continue;
+    }
     // A curved shape that takes over one of another type must pass the test each curved shape
     // passed alone: two pieces round a box's edges may make one wrapping shape.
     if (TypeOf(shapes_[s]) != TypeOf(shape) && TypeOf(*joint) != ShapeType::kPlane) {
@@ -692,6 +721,7 @@ absl::Status Detector::Run(Detection& out) {
   out.candidates_drawn = draws_;
   out.replaced_by_simpler += replaced_at_extraction_;
   out.rejected_as_planes = rejected_as_planes_;
+  out.rejected_as_sparse = rejected_as_sparse_;
   out.replaced_by_complex = replaced_by_complex_;
   Finish(out);
   return absl::OkStatus();

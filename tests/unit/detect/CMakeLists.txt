@@ -10,3 +10,4 @@ primesh_test(NAME bitmap_test SRCS bitmap_test.cc DEPS primesh::detect primesh::
 target_include_directories(bitmap_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src/detect)
 primesh_test(NAME torus_test SRCS torus_test.cc DEPS primesh::detect primesh::testing)
 primesh_test(NAME signed_distance_test SRCS signed_distance_test.cc DEPS primesh::detect primesh::testing)
+primesh_test(NAME scan_scenes_test SRCS scan_scenes_test.cc DEPS primesh::detect primesh::estimate primesh::testing)

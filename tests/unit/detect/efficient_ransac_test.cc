@@ -293,6 +293,22 @@ TEST(DetectTest, SameResultWithOneAndTwoThreads) {
   }
 }
 
+// With 10 % uniform outliers, some converge and lie in a band inside or round the sphere (or
+// torus): a few hundred points, above this small cloud's ν, that a shape's connected support took
+// as one piece. Their bitmap cells hold one or two points each; a sampled surface's hold ten.
+TEST(DetectTest, ScatteredOutliersMakeNoShellRoundACurvedShape) {
+  const std::vector<std::pair<Case, uint64_t>> cases = {
+      {{"sphere", LoneSphere}, 307}, {{"sphere", LoneSphere}, 607}, {{"torus", LoneTorus}, 507}};
+  for (const auto& [scene_case, seed] : cases) {
+    Scene scene = scene_case.make(seed);
+    Corrupt(scene, 0.005, 0.1, seed + 1);
+    const Outcome out = DetectScene(scene);
+    EXPECT_EQ(out.detection.primitives.size(), 1u)
+        << scene_case.name << " seed " << seed << Describe(out.detection);
+    EXPECT_GT(out.detection.rejected_as_sparse, 0u) << scene_case.name << " seed " << seed;
+  }
+}
+
 TEST(DetectTest, APlaneIsNotReportedAsACurvedShape) {
   Scene scene;
   scene.cloud = testing::SampleRectangle({0, 0, 0}, {3, 0, 0}, {0, 2, 0}, 20000, 31);
