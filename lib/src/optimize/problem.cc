@@ -17,6 +17,19 @@ Eigen::Vector3d Project(const detect::Shape& shape, const Eigen::Vector3d& p) {
   return p - detect::SignedDistance(shape, p) * detect::NormalAt(shape, p);
 }
 
+// Whether shapes a and b meet within `reach` of p: the point on both nearest p is near, and is
+// on both. Two parallel planes closer than `reach` (a wall and the window pane recessed behind
+// its opening, whose reveals the scanner did not see) are both near p but have no intersection
+// line: a boundary point between them lies on no neighbour, and pulling it onto both would
+// leave it halfway between the two, on neither.
+bool MeetNear(const detect::Shape& a, const detect::Shape& b, const Eigen::Vector3d& p,
+              double reach) {
+  const Eigen::Vector3d q = ProjectOntoAll({&a, &b}, p);
+  const double on = 1e-3 * reach;
+  return (q - p).norm() <= reach && std::abs(detect::SignedDistance(a, q)) <= on &&
+         std::abs(detect::SignedDistance(b, q)) <= on;
+}
+
 }  // namespace
 
 Eigen::Vector3d ProjectOntoAll(const std::vector<const detect::Shape*>& shapes,
@@ -97,7 +110,9 @@ void Problem::Relabel() {
     for (const cloud::Neighbor& nb : near) {
       const int j = curves_[curve_of_[nb.index]].primitive;
       if (j == i || std::find(adjacent.begin(), adjacent.end(), j) != adjacent.end()) continue;
-      if (std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[v])) < reach) {
+      const detect::Shape& other = detection_.primitives[j].shape;
+      if (std::abs(detect::SignedDistance(other, x_[v])) < reach &&
+          MeetNear(detection_.primitives[i].shape, other, x_[v], reach)) {
         adjacent.push_back(j);
       }
     }

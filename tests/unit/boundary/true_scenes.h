@@ -100,6 +100,26 @@ inline LabeledCloud CylinderOnPlane(uint64_t seed) {
   return c;
 }
 
+// A wall (z = 0, 2 × 2) with a square opening of side 0.8 and, `depth` behind it, the window pane
+// that a scanner in front sees through the opening (label 1); the reveals between the two, seen
+// edge-on, have no points. The two planes are parallel: they share no edge.
+inline LabeledCloud WallWithRecessedPane(double depth, uint64_t seed) {
+  LabeledCloud c;
+  const LabeledCloud wall =
+      testing::SampleRectangle({-1, -1, 0}, {2, 0, 0}, {0, 2, 0}, 12000, seed);
+  for (size_t k = 0; k < wall.size(); ++k) {
+    if (wall.cloud.positions[k].head<2>().cwiseAbs().maxCoeff() < 0.4f) continue;
+    c.cloud.positions.push_back(wall.cloud.positions[k]);
+    c.true_normals.push_back(wall.true_normals[k]);
+    c.true_sigma.push_back(0);
+    c.label.push_back(0);
+    c.is_outlier.push_back(0);
+  }
+  c.Append(testing::SampleRectangle({-0.4, -0.4, -depth}, {0.8, 0, 0}, {0, 0.8, 0}, 2000, seed + 1),
+           1);
+  return c;
+}
+
 }  // namespace primesh::boundary_test
 
 #endif  // PRIMESH_TESTS_UNIT_BOUNDARY_TRUE_SCENES_H_

@@ -142,6 +142,30 @@ TEST(MeshTest, CylinderOnAPlaneHasNoCracksAtItsFoot) {
   }
 }
 
+// A window pane recessed behind a wall's opening, its reveals unseen: the opening's loop and the
+// pane's are free boundaries (the planes are parallel and share no edge), so their open edges
+// are not cracks (before: 4 crack edges and a non-manifold vertex, the two loops labelled as
+// lying on each other and pulled halfway between the planes), and both regions stay flat on
+// their planes.
+TEST(MeshTest, PaneRecessedBehindAnOpeningIsNoNeighbour) {
+  constexpr double kDepth = 0.02;
+  const Truth t = boundary_test::Prepare(
+      boundary_test::WallWithRecessedPane(kDepth, 21),
+      {detect::Plane{{0, 0, 1}, 0}, detect::Plane{{0, 0, 1}, kDepth}}, 0.0, 22);
+  const MeshResult m = Mesh(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_GT(c.boundary_edges, 0u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.self_intersections, 0u);
+  for (size_t f = 0; f < m.mesh.faces.size(); ++f) {
+    const double z = m.mesh.face_primitive[f] == 0 ? 0.0 : -kDepth;
+    for (int v : m.mesh.faces[f]) EXPECT_NEAR(m.mesh.vertices[v].z(), z, 0.1 * kDepth);
+  }
+}
+
 // A quarter elbow: the torus of major radius 0.9 and minor 0.3 between the angles 0 and π/2
 // about its axis, a band with two loops round the tube.
 TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {

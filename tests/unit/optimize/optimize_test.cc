@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "gtest/gtest.h"
 #include "tests/unit/boundary/true_scenes.h"
@@ -130,6 +131,35 @@ TEST(OptimizeTest, CylinderFootIsSharedWithThePlane) {
   }
   EXPECT_GT(intersections, 20u);
   EXPECT_EQ(shared, intersections) << "every foot point is the plane's too, exactly";
+}
+
+// The opening's edge and the pane's lie within reach of each other but on parallel planes: no
+// point is an intersection point (before: both loops were labelled intersections of the other
+// plane along their whole length and pulled halfway between the two, on neither), and each loop
+// stays on its own plane.
+TEST(OptimizeTest, ParallelPlanesNearEachOtherShareNoEdge) {
+  constexpr double kDepth = 0.02;
+  const Truth t = boundary_test::Prepare(
+      boundary_test::WallWithRecessedPane(kDepth, 21),
+      {detect::Plane{{0, 0, 1}, 0}, detect::Plane{{0, 0, 1}, kDepth}}, 0.0, 22);
+  const boundary::BoundaryCurves loops = boundary_test::Find(t);
+  // Within reach: the pane's loop lies closer than 2 ε to the opening's.
+  float epsilon = std::numeric_limits<float>::infinity();
+  for (const boundary::BoundaryLoop& l : loops.loops) {
+    for (float r : l.radius) epsilon = std::min(epsilon, r);
+  }
+  ASSERT_GT(2.0 * epsilon, kDepth);
+  const OptimizedCurves curves = Optimize(t, loops);
+  size_t points = 0;
+  for (const Curve& c : curves.curves) {
+    const double z = c.primitive == 0 ? 0.0 : -kDepth;
+    for (size_t k = 0; k < c.points.size(); ++k) {
+      ++points;
+      EXPECT_EQ(c.kinds[k], PointKind::kRegular) << "curve of shape " << c.primitive;
+      EXPECT_NEAR(c.points[k].z(), z, 0.1 * kDepth);
+    }
+  }
+  EXPECT_GT(points, 50u);
 }
 
 TEST(OptimizeTest, SameCurvesForAnyThreadCount) {
