@@ -36,6 +36,10 @@ target_link_libraries(curves_bench PRIVATE primesh::pipeline primesh::testing)
 add_executable(export_scene export_scene.cc)
 target_link_libraries(export_scene PRIVATE primesh::export primesh::io primesh::testing
                       nlohmann_json::nlohmann_json)
+# The mesh stage alone on a reconstruction's primitives.json and curves.json.
+add_executable(mesh_replay mesh_replay.cc)
+target_link_libraries(mesh_replay PRIVATE primesh::mesh primesh::export
+                      nlohmann_json::nlohmann_json)
 add_executable(cgal_peers cgal_peers.cc)
 target_link_libraries(cgal_peers PRIVATE primesh::detect primesh::io nlohmann_json::nlohmann_json
                       CGAL::CGAL)
