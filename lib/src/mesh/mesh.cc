@@ -15,6 +15,7 @@
 #include "primesh/core/absl_compat.h"
 #include "repair.h"
 #include "triangulate.h"
+#include "untangle.h"
 
 namespace primesh::mesh {
 namespace {
@@ -255,6 +256,34 @@ Loop2 Unwrap(const Chart& chart, const Boundary& b) {
   return l;
 }
 
+// Undoes the boundary's self-crossings in the plane the triangulation sees (see untangle.h),
+// given its unwrapped chart coordinates; returns whether it changed. An edge the untangling made
+// is free only where every edge it replaced at its ends was.
+bool Untangle(const Chart& chart, const std::vector<Vector2d>& raw, Boundary& b) {
+  std::vector<Vector2d> plane;
+  for (const Vector2d& r : raw) plane.push_back(chart.ToPlane(r));
+  size_t crossings = 0;
+  const std::vector<int> order = internal::UntangledOrder(plane, &crossings);
+  if (crossings == 0) return false;
+  const size_t n = order.size();
+  Boundary out;
+  out.primitive = b.primitive;
+  for (size_t k = 0; k < n; ++k) {
+    const size_t u = order[k], v = order[(k + 1) % n];
+    out.points.push_back(b.points[u]);
+    if (v == (u + 1) % n) {
+      out.free_edge.push_back(b.free_edge[u]);
+    } else if (u == (v + 1) % n) {
+      out.free_edge.push_back(b.free_edge[v]);
+    } else {
+      out.free_edge.push_back(b.free_edge[u] && b.free_edge[(u + n - 1) % n] && b.free_edge[v] &&
+                              b.free_edge[(v + n - 1) % n]);
+    }
+  }
+  b = std::move(out);
+  return true;
+}
+
 // Triangulates one domain and maps it back: input points keep their exact 3D positions.
 absl::StatusOr<Piece> MeshDomain(const Chart& chart, const internal::Domain2& domain,
                                  const std::vector<Vector3d>& domain_3d, double angle_ref,
@@ -301,7 +330,8 @@ struct ShapeMesher {
     d.loops.push_back(std::move(idx));
   }
 
-  void Run(const std::vector<const Boundary*>& boundaries, int id) {
+  // Untangles the boundaries in place (the free edges are read from them afterwards).
+  void Run(const std::vector<Boundary*>& boundaries, int id) {
     Vector3d direction = Vector3d::UnitZ();
     if (const auto* s = std::get_if<detect::Sphere>(&shape)) {
       // The region lies left of each loop seen from outside: its loops' vector areas point into
@@ -335,8 +365,14 @@ struct ShapeMesher {
       }
       return;
     }
+    // A loop that winds round a periodic chart's axis closes only across the seam; it is left
+    // as it is.
     std::vector<Loop2> loops;
-    for (const Boundary* b : boundaries) loops.push_back(Unwrap(*chart, *b));
+    for (Boundary* b : boundaries) {
+      Loop2 l = Unwrap(*chart, *b);
+      if (l.winding == 0 && Untangle(*chart, l.raw, *b)) l = Unwrap(*chart, *b);
+      loops.push_back(std::move(l));
+    }
     if (!chart->periodic()) {
       // Every loop in one domain: the parity of nesting decides what is inside.
       internal::Domain2 d;
@@ -623,8 +659,8 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
       continue;
     }
     ShapeMesher mesher{detection.primitives[s].shape, options, edge_length[s], {}, {}, 0};
-    std::vector<const Boundary*> list;
-    for (const Boundary& b : boundaries[s]) list.push_back(&b);
+    std::vector<Boundary*> list;
+    for (Boundary& b : boundaries[s]) list.push_back(&b);
     mesher.Run(list, s);
     result.skipped_regions += mesher.skipped;
     for (std::string& w : mesher.warnings) result.warnings.push_back(std::move(w));

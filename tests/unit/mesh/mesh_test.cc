@@ -8,6 +8,7 @@
 
 #include "gtest/gtest.h"
 #include "lib/src/mesh/repair.h"
+#include "lib/src/mesh/untangle.h"
 #include "tests/unit/boundary/true_scenes.h"
 
 namespace primesh::mesh {
@@ -391,6 +392,52 @@ TEST(MeshStitchTest, CapIsFlippedAcrossItsLongEdge) {
     EXPECT_TRUE(sorted == (std::array<int, 3>{0, 2, 3}) || sorted == (std::array<int, 3>{1, 2, 3}));
   }
   EXPECT_NEAR(area, 1.0 + 1e-6, 1e-9);
+}
+
+// A bow tie (the edges 0 → 1 and 2 → 3 cross): one 2-opt move joins 0 to 2 and 1 to 3.
+TEST(MeshStitchTest, UntangledOrderUndoesACrossing) {
+  const std::vector<Eigen::Vector2d> bow_tie = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
+  size_t crossings = 0;
+  const std::vector<int> order = internal::UntangledOrder(bow_tie, &crossings);
+  EXPECT_EQ(crossings, 1u);
+  EXPECT_TRUE(order == (std::vector<int>{0, 2, 1, 3}) || order == (std::vector<int>{1, 3, 0, 2}) ||
+              order == (std::vector<int>{0, 3, 1, 2}))
+      << order[0] << order[1] << order[2] << order[3];
+  const std::vector<Eigen::Vector2d> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_EQ(internal::UntangledOrder(square, &crossings), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(crossings, 0u);
+}
+
+// A floor's free outline with a twist, two consecutive points swapped as noise leaves them: the
+// edges (0.3, 0) → (0.5, 0.01) and (0.4, 0.01) → (0.6, 0) cross. The triangulation split them at
+// a new point and left the twist's lobe out (before: 4 crack edges round the new point, which lies
+// on no curve). Untangled, every open edge is the curve's, and the floor covers the square less
+// a dent within the strip 0.3 ≤ x ≤ 0.6, y ≤ 0.01 (area below 0.003).
+TEST(MeshStitchTest, TwistedOutlineIsUntangled) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  optimize::Curve c{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  std::vector<Eigen::Vector3d> outline;
+  for (int k = 0; k <= 10; ++k) outline.push_back({k / 10.0, 0, 0});
+  outline[4] = {0.5, 0.01, 0};
+  outline[5] = {0.4, 0.01, 0};
+  outline.push_back({1, 1, 0});
+  outline.push_back({0, 1, 0});
+  for (const Eigen::Vector3d& p : outline) {
+    c.points.push_back(p);
+    c.kinds.push_back(optimize::PointKind::kRegular);
+    c.adjacent.push_back({});
+  }
+  t.curves.curves.push_back(c);
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& ch = m.checks;
+  EXPECT_EQ(m.regions, 1u);
+  EXPECT_EQ(ch.crack_edges, 0u);
+  EXPECT_TRUE(ch.vertex_manifold) << ch.non_manifold_vertices;
+  EXPECT_EQ(ch.degenerate_faces, 0u);
+  EXPECT_EQ(ch.components, 1u);
+  EXPECT_LT(Area(m.mesh, 0), 1.0);
+  EXPECT_GT(Area(m.mesh, 0), 1.0 - 0.003);
 }
 
 // A wall standing on the middle of a floor, welded along the line where they meet (as when
