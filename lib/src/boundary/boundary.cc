@@ -51,19 +51,27 @@ bool IsOuter(const detect::Shape& shape, const std::vector<Eigen::Vector3d>& poi
   return area > 0.0;
 }
 
-// The fallback of a plane whose candidates close no outer loop (internal::PlaneOutline); each loop
-// point carries the ε and σ of the data point nearest to it, as a candidate carries its own.
-std::vector<BoundaryLoop> OutlineLoops(const detect::Plane& plane,
+// The fallback of a plane or a cylinder whose candidates close no outer loop
+// (internal::PlaneOutline, internal::CylinderOutline; none for other shapes); each loop point
+// carries the ε and σ of the data point nearest to it, as a candidate carries its own.
+std::vector<BoundaryLoop> OutlineLoops(const detect::Shape& shape,
                                        const internal::ShapePoints& points, int32_t primitive,
                                        const BoundaryOptions& options) {
   if (points.size() == 0) return {};
+  std::vector<internal::OutlineLoop> outline;
+  if (const auto* plane = std::get_if<detect::Plane>(&shape)) {
+    outline = internal::PlaneOutline(*plane, points, kOutlineCellFactor, options.min_loop_points);
+  } else if (const auto* cylinder = std::get_if<detect::Cylinder>(&shape)) {
+    outline =
+        internal::CylinderOutline(*cylinder, points, kOutlineCellFactor, options.min_loop_points);
+  }
+  if (outline.empty()) return {};
   std::vector<Eigen::Vector3f> positions(points.size());
   for (size_t k = 0; k < points.size(); ++k) positions[k] = points.position[k].cast<float>();
   const cloud::KdTree tree(positions);
   std::vector<cloud::Neighbor> nearest;
   std::vector<BoundaryLoop> loops;
-  for (internal::OutlineLoop& o :
-       internal::PlaneOutline(plane, points, kOutlineCellFactor, options.min_loop_points)) {
+  for (internal::OutlineLoop& o : outline) {
     BoundaryLoop loop{.primitive = primitive,
                       .outer = o.outer,
                       .points = std::move(o.points),
@@ -104,11 +112,12 @@ std::vector<BoundaryLoop> LoopsOf(const cloud::PointCloud& cloud,
     loop.outer = IsOuter(shape, loop.points);
     loops.push_back(std::move(loop));
   }
-  // Without an outer loop a plane has no region (holes alone bound nothing).
+  // Without an outer loop a shape has no region (holes alone bound nothing).
   const bool outer =
       std::any_of(loops.begin(), loops.end(), [](const BoundaryLoop& l) { return l.outer; });
-  if (const detect::Plane* plane = std::get_if<detect::Plane>(&shape); plane && !outer) {
-    loops = OutlineLoops(*plane, points, primitive, options);
+  if (!outer) {
+    std::vector<BoundaryLoop> outline = OutlineLoops(shape, points, primitive, options);
+    if (!outline.empty()) loops = std::move(outline);
   }
   return loops;
 }

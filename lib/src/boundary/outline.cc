@@ -4,8 +4,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <queue>
 #include <unordered_map>
+#include <utility>
 
 namespace primesh::boundary::internal {
 namespace {
@@ -156,23 +158,16 @@ void Smooth(std::vector<Eigen::Vector2d>& p) {
   }
 }
 
-}  // namespace
-
-std::vector<OutlineLoop> PlaneOutline(const detect::Plane& plane, const ShapePoints& points,
-                                      double cell_factor, int min_loop_points) {
-  if (points.size() < 3) return {};
-  const Eigen::Vector3d n = plane.normal.normalized();
-  const Eigen::Vector3d e0 = n.unitOrthogonal(), e1 = n.cross(e0);
-  std::vector<float> radius = points.radius;
+// The outline loops of the largest connected part of the points at 2D coordinates `uv` (lengths
+// on the surface), on a grid of cells of `cell_factor` × the median ε_k, in uv; each loop with
+// the points on its left, and whether it is outer (counter-clockwise).
+std::vector<std::pair<std::vector<Eigen::Vector2d>, bool>> OutlineInUv(
+    const std::vector<Eigen::Vector2d>& uv, std::vector<float> radius, double cell_factor,
+    int min_loop_points) {
   std::nth_element(radius.begin(), radius.begin() + radius.size() / 2, radius.end());
   double cell = cell_factor * radius[radius.size() / 2];
   Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
-  std::vector<Eigen::Vector2d> uv(points.size());
-  for (size_t k = 0; k < points.size(); ++k) {
-    uv[k] = {points.position[k].dot(e0), points.position[k].dot(e1)};
-    lo = lo.cwiseMin(uv[k]);
-    hi = hi.cwiseMax(uv[k]);
-  }
+  for (const Eigen::Vector2d& p : uv) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   const Eigen::Vector2d extent = hi - lo;
   if (!(cell > 0.0) || !extent.allFinite()) return {};
   const double cells = (extent.x() / cell + 1) * (extent.y() / cell + 1);
@@ -186,16 +181,82 @@ std::vector<OutlineLoop> PlaneOutline(const detect::Plane& plane, const ShapePoi
                  static_cast<int>((p.y() - lo.y()) / cell) + 1, true);
   }
   const Grid region = occupied.Morph(false).Morph(true).LargestComponent();
-  std::vector<OutlineLoop> out;
+  std::vector<std::pair<std::vector<Eigen::Vector2d>, bool>> out;
   for (std::vector<Eigen::Vector2d>& loop : TraceOutlines(region)) {
     const bool outer = SignedArea(loop) > 0.0;
     if (!outer && static_cast<int>(loop.size()) < min_loop_points) continue;
     Smooth(loop);
+    for (Eigen::Vector2d& c : loop) c = lo + (c - Eigen::Vector2d::Ones()) * cell;
+    out.push_back({std::move(loop), outer});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<OutlineLoop> PlaneOutline(const detect::Plane& plane, const ShapePoints& points,
+                                      double cell_factor, int min_loop_points) {
+  if (points.size() < 3) return {};
+  const Eigen::Vector3d n = plane.normal.normalized();
+  const Eigen::Vector3d e0 = n.unitOrthogonal(), e1 = n.cross(e0);
+  std::vector<Eigen::Vector2d> uv(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    uv[k] = {points.position[k].dot(e0), points.position[k].dot(e1)};
+  }
+  std::vector<OutlineLoop> out;
+  const double offset = -plane.d;  // the plane's points satisfy n · x = −d
+  for (auto& [loop, outer] : OutlineInUv(uv, points.radius, cell_factor, min_loop_points)) {
     OutlineLoop o{.points = {}, .outer = outer};
-    const double offset = -plane.d;  // the plane's points satisfy n · x = −d
+    for (const Eigen::Vector2d& c : loop) o.points.push_back(c.x() * e0 + c.y() * e1 + offset * n);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::vector<OutlineLoop> CylinderOutline(const detect::Cylinder& cylinder,
+                                         const ShapePoints& points, double cell_factor,
+                                         int min_loop_points) {
+  if (points.size() < 3 || !(cylinder.radius > 0.0)) return {};
+  const Eigen::Vector3d a = cylinder.axis.normalized();
+  const Eigen::Vector3d e0 = a.unitOrthogonal(), e1 = a.cross(e0);
+  const double r = cylinder.radius;
+  std::vector<double> angle(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector3d q = points.position[k] - cylinder.axis_point;
+    angle[k] = std::atan2(q.dot(e1), q.dot(e0));
+  }
+  // The patch is cut open in the widest gap between its points' angles; a band round the whole
+  // axis (no gap of two cells) has no outline of this kind.
+  std::vector<double> sorted = angle;
+  std::sort(sorted.begin(), sorted.end());
+  double gap = sorted.front() + 2.0 * std::numbers::pi - sorted.back(),
+         cut = sorted.back() + 0.5 * gap;
+  for (size_t k = 1; k < sorted.size(); ++k) {
+    if (sorted[k] - sorted[k - 1] > gap) {
+      gap = sorted[k] - sorted[k - 1];
+      cut = 0.5 * (sorted[k] + sorted[k - 1]);
+    }
+  }
+  std::vector<float> radius = points.radius;
+  std::nth_element(radius.begin(), radius.begin() + radius.size() / 2, radius.end());
+  if (gap * r < 2.0 * cell_factor * radius[radius.size() / 2]) return {};
+  // u = r · angle runs so that (u, height) turns counter-clockwise about the shape's normal.
+  const Eigen::Vector3d q0 = points.position[0] - cylinder.axis_point;
+  const Eigen::Vector3d radial0 = (q0 - q0.dot(a) * a).normalized();
+  const double sign = points.normal[0].dot(radial0) >= 0.0 ? 1.0 : -1.0;
+  std::vector<Eigen::Vector2d> uv(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    const double unwrapped =
+        cut + std::fmod(angle[k] - cut + 4.0 * std::numbers::pi, 2.0 * std::numbers::pi);
+    uv[k] = {sign * r * unwrapped, (points.position[k] - cylinder.axis_point).dot(a)};
+  }
+  std::vector<OutlineLoop> out;
+  for (auto& [loop, outer] : OutlineInUv(uv, points.radius, cell_factor, min_loop_points)) {
+    OutlineLoop o{.points = {}, .outer = outer};
     for (const Eigen::Vector2d& c : loop) {
-      const double u = lo.x() + (c.x() - 1.0) * cell, v = lo.y() + (c.y() - 1.0) * cell;
-      o.points.push_back(u * e0 + v * e1 + offset * n);
+      const double t = sign * c.x() / r;
+      o.points.push_back(cylinder.axis_point + c.y() * a +
+                         r * (std::cos(t) * e0 + std::sin(t) * e1));
     }
     out.push_back(std::move(o));
   }

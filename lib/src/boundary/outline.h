@@ -1,11 +1,14 @@
-// Internal to boundary: the fallback loops of a plane whose boundary candidates close no outer
-// loop.
+// Internal to boundary: the fallback loops of a plane or a cylinder whose boundary candidates
+// close no outer loop.
 // On a cluttered real scan a large plane's boundary runs through occlusion shadows and scan-line
 // gaps wider than the candidates' link radius, so §2.3's flooding finds no closed outer path (at
 // most a hole) and the plane would get no region at all (the floor and the ceiling of a room
 // scanned from one station). Its points still cover the region: the outline of their occupancy grid
 // in the plane, closed by construction, stands in for the loops; the optimisation then fits it to
-// the data like any other loop.
+// the data like any other loop. A pipe seen from one side fares the same: its boundary runs
+// along the silhouettes, where the scan grazes the surface and its points thin out, and past
+// the supports that occlude it; its unrolled surface (radius · angle, height) takes the plane's
+// place.
 #ifndef PRIMESH_BOUNDARY_OUTLINE_H_
 #define PRIMESH_BOUNDARY_OUTLINE_H_
 
@@ -17,7 +20,7 @@
 namespace primesh::boundary::internal {
 
 struct OutlineLoop {
-  std::vector<Eigen::Vector3d> points;  // on the plane, the points on the left (seen against n)
+  std::vector<Eigen::Vector3d> points;  // on the shape, its points on the left (seen against n)
   bool outer = true;
 };
 
@@ -26,6 +29,13 @@ struct OutlineLoop {
 // fewer than `min_loop_points` loop points are left out. Empty when the points cover no cell.
 std::vector<OutlineLoop> PlaneOutline(const detect::Plane& plane, const ShapePoints& points,
                                       double cell_factor, int min_loop_points);
+
+// As PlaneOutline, in the cylinder's unrolled surface, cut open in the widest gap between the
+// points' angles about the axis. Empty also for a band round the whole axis (no gap of two
+// cells), which this outline cannot bound.
+std::vector<OutlineLoop> CylinderOutline(const detect::Cylinder& cylinder,
+                                         const ShapePoints& points, double cell_factor,
+                                         int min_loop_points);
 
 }  // namespace primesh::boundary::internal
 

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 #include "gtest/gtest.h"
+#include "tests/testing/benchmark_scenes.h"
 #include "tests/testing/generators.h"
 #include "tests/unit/boundary/true_scenes.h"
 
@@ -103,6 +105,39 @@ TEST(BoundaryTest, CylinderStandingOnAPlaneHasTwoBandLoops) {
     for (const Eigen::Vector3d& p : loop.points) z += p.z();
     z /= static_cast<double>(loop.points.size());
     EXPECT_TRUE(std::abs(z) < 0.1 || std::abs(z - 1.2) < 0.1) << "rim at mean height " << z;
+  }
+}
+
+// The pipe rack scanned from one station, with its true shapes and labels: each pipe is seen
+// from one side, its boundary runs along the silhouettes (where the scan grazes it and its points
+// thin out) and past the supports in front of it, and the candidates close no loop round it
+// (before: pipe_b1, 11 856 points, had no loop and so no region; in a whole reconstruction of
+// the scene three of its six detected pipes, 18 % of the reference, had none). The unrolled
+// outline of their points stands in: every pipe gets an outer loop on its cylinder.
+TEST(BoundaryTest, EveryScannedPipeGetsAnOuterLoop) {
+  const testing::BenchmarkScene scene = testing::PipeRackScene(200'000, 1);
+  std::vector<detect::Shape> shapes;
+  for (const testing::TrueShape& s : scene.shapes) shapes.push_back(s.shape);
+  const Truth t = Prepare(scene.points, shapes, 0.0, 2);
+  const BoundaryCurves c = Find(t);
+  const std::vector<LoopCount> count = CountPerShape(c, shapes.size());
+  std::vector<size_t> points(shapes.size(), 0);
+  for (int32_t label : t.detection.labels) {
+    if (label >= 0) ++points[label];
+  }
+  int pipes = 0;
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    if (!std::holds_alternative<detect::Cylinder>(shapes[i]) || points[i] < 1000) continue;
+    ++pipes;
+    EXPECT_GE(count[i].outer, 1) << scene.shapes[i].name << " (" << points[i] << " points)";
+  }
+  EXPECT_GE(pipes, 4);
+  for (const BoundaryLoop& loop : c.loops) {
+    const detect::Shape& shape = shapes[loop.primitive];
+    if (!std::holds_alternative<detect::Cylinder>(shape)) continue;
+    for (const Eigen::Vector3d& p : loop.points) {
+      EXPECT_LT(std::abs(detect::SignedDistance(shape, p)), 1e-9);
+    }
   }
 }
 

@@ -1,5 +1,5 @@
-// The fallback outline of a plane (lib/src/boundary/outline.h) against a known region: a 4 × 2
-// rectangle with a 1 × 0.5 rectangular hole, in a plane tilted out of every axis.
+// The fallback outlines (lib/src/boundary/outline.h) against known regions: a 4 × 2 rectangle
+// with a 1 × 0.5 rectangular hole, in a plane tilted out of every axis, and a cylinder patch.
 #include "outline.h"
 
 #include <cmath>
@@ -88,6 +88,47 @@ TEST(PlaneOutlineTest, NoPointsGiveNoLoops) {
   Region r = RectangleWithHole(0.05);
   r.points = {};
   EXPECT_TRUE(PlaneOutline(r.plane, r.points, 2.0, 10).empty());
+}
+
+// A patch of the cylinder of radius 0.5 about the z axis, angles 0.8π … 1.2π (across the ±π of
+// atan2, where a naive unrolling would cut it in two) and heights 0 … 2, with outward normals:
+// one outer loop, on the cylinder, within about a cell of the patch's border in the unrolled
+// surface, counter-clockwise about the normal. Round the whole axis there is no such outline.
+TEST(CylinderOutlineTest, PatchAcrossTheAngleSeamHasOneOuterLoop) {
+  const detect::Cylinder cylinder{{0, 0, 0}, {0, 0, 1}, 0.5};
+  const double spacing = 0.02, cell = 2.0 * 1.5 * spacing;
+  auto sample = [&](double from, double to) {
+    ShapePoints points;
+    for (double a = from; a <= to; a += spacing / cylinder.radius) {
+      for (double h = 0; h <= 2.0; h += spacing) {
+        const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0);
+        points.position.push_back(cylinder.radius * radial + Eigen::Vector3d(0, 0, h));
+        points.normal.push_back(radial);
+        points.radius.push_back(static_cast<float>(1.5 * spacing));
+        points.sigma.push_back(0.0f);
+      }
+    }
+    return points;
+  };
+  const double from = 0.8 * M_PI, to = 1.2 * M_PI;
+  const std::vector<OutlineLoop> loops = CylinderOutline(cylinder, sample(from, to), 2.0, 10);
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_TRUE(loops[0].outer);
+  double worst = 0.0, turning = 0.0;
+  const std::vector<Eigen::Vector3d>& p = loops[0].points;
+  for (size_t k = 0; k < p.size(); ++k) {
+    EXPECT_NEAR(p[k].head<2>().norm(), cylinder.radius, 1e-9);
+    double a = std::atan2(p[k].y(), p[k].x());
+    if (a < 0) a += 2.0 * M_PI;
+    worst = std::max(worst, ToRectangleEdge(cylinder.radius * a, p[k].z(), cylinder.radius * from,
+                                            0.0, cylinder.radius * (to - from), 2.0));
+    // About the outward normal at the patch's middle (−x): counter-clockwise seen from outside.
+    const Eigen::Vector3d& q = p[(k + 1) % p.size()];
+    turning += (p[k] - Eigen::Vector3d(-0.5, 0, 1)).cross(q - p[k]).dot(-Eigen::Vector3d::UnitX());
+  }
+  EXPECT_LT(worst, 1.5 * cell);
+  EXPECT_GT(turning, 0.0);
+  EXPECT_TRUE(CylinderOutline(cylinder, sample(0.0, 2.0 * M_PI), 2.0, 10).empty());
 }
 
 }  // namespace
