@@ -2,12 +2,12 @@
 // orientation and watertightness.
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <numeric>
 #include <unordered_map>
 #include <vector>
 
 #include "Eigen/Geometry"
+#include "edge_index.h"
 #include "primesh/mesh/mesh.h"
 
 namespace primesh::mesh {
@@ -63,7 +63,6 @@ MeshChecks CheckMesh(const TriangleMesh& mesh,
   Eigen::AlignedBox3d box;
   for (const Vector3d& v : mesh.vertices) box.extend(v);
   const double diagonal = nv ? box.diagonal().norm() : 0.0;
-  std::map<std::pair<int32_t, int32_t>, std::vector<std::pair<int, bool>>> edges;
   for (size_t f = 0; f < nf; ++f) {
     const auto& t = mesh.faces[f];
     const Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]])
@@ -71,28 +70,32 @@ MeshChecks CheckMesh(const TriangleMesh& mesh,
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || n.norm() < 1e-12 * diagonal * diagonal) {
       ++c.degenerate_faces;
     }
-    for (int i = 0; i < 3; ++i) {
-      const int32_t a = t[i], b = t[(i + 1) % 3];
-      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), a < b});
-    }
   }
+  const internal::EdgeIndex edges(mesh.faces);
+  // Whether the face runs the edge from its lower vertex to its higher.
+  auto upward = [&](const internal::EdgeUse& u) {
+    const auto& t = mesh.faces[u.face];
+    return t[u.corner] < t[(u.corner + 1) % 3];
+  };
   std::vector<int> parent(nf);
   std::iota(parent.begin(), parent.end(), 0);
-  for (const auto& [key, faces] : edges) {
+  edges.ForEach([&](const std::vector<internal::EdgeUse>& faces) {
     if (faces.size() == 1) {
       ++c.boundary_edges;
-      const std::array<int32_t, 2> e = {key.first, key.second};
+      const auto& t = mesh.faces[faces[0].face];
+      const int32_t a = t[faces[0].corner], b = t[(faces[0].corner + 1) % 3];
+      const std::array<int32_t, 2> e = {std::min(a, b), std::max(a, b)};
       if (free_boundary_edges == nullptr ||
           !std::binary_search(free_boundary_edges->begin(), free_boundary_edges->end(), e)) {
         ++c.crack_edges;
       }
     }
     if (faces.size() > 2) ++c.non_manifold_edges;
-    if (faces.size() == 2 && faces[0].second == faces[1].second) ++c.inconsistent_edges;
+    if (faces.size() == 2 && upward(faces[0]) == upward(faces[1])) ++c.inconsistent_edges;
     for (size_t k = 1; k < faces.size(); ++k) {
-      parent[Find(parent, faces[k].first)] = Find(parent, faces[0].first);
+      parent[Find(parent, faces[k].face)] = Find(parent, faces[0].face);
     }
-  }
+  });
   if (free_boundary_edges == nullptr) c.crack_edges = 0;
   for (size_t f = 0; f < nf; ++f)
     c.components += Find(parent, static_cast<int>(f)) == static_cast<int>(f);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "Eigen/Geometry"
+#include "edge_index.h"
 #include "primesh/mesh/mesh.h"
 
 namespace primesh::mesh::internal {
@@ -17,26 +18,24 @@ void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
   if (nf == 0) return;
   int regions = 0;
   for (int r : face_region) regions = std::max(regions, r + 1);
-  // Edges: (lo, hi) → faces, with whether the face runs lo → hi.
-  std::map<std::pair<int32_t, int32_t>, std::vector<std::pair<int, bool>>> edges;
-  for (size_t f = 0; f < nf; ++f) {
-    for (int i = 0; i < 3; ++i) {
-      const int32_t a = mesh.faces[f][i], b = mesh.faces[f][(i + 1) % 3];
-      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), a < b});
-    }
-  }
+  const EdgeIndex edges(mesh.faces);
+  // Whether the face runs the edge from its lower vertex to its higher (before any flip).
+  auto upward = [&](const EdgeUse& u) {
+    const auto& t = mesh.faces[u.face];
+    return t[u.corner] < t[(u.corner + 1) % 3];
+  };
   // Region graph: two regions across a two-face edge want opposite directions there. Each pair
   // of regions decides by the majority of its shared edges (a few edges zipped across a fold
   // must not outvote the curve), and the regions are visited strongest pair first (a maximum
   // spanning tree), so that a weakly joined region does not decide for a strongly joined one.
   std::map<std::pair<int, int>, int> balance;  // (ra < rb) → edges wanting a flip − the others
-  for (const auto& [key, faces] : edges) {
-    if (faces.size() != 2) continue;
-    const int ra = face_region[faces[0].first], rb = face_region[faces[1].first];
-    if (ra == rb) continue;
-    const bool same = faces[0].second == faces[1].second;
+  edges.ForEach([&](const std::vector<EdgeUse>& faces) {
+    if (faces.size() != 2) return;
+    const int ra = face_region[faces[0].face], rb = face_region[faces[1].face];
+    if (ra == rb) return;
+    const bool same = upward(faces[0]) == upward(faces[1]);
     balance[{std::min(ra, rb), std::max(ra, rb)}] += same ? 1 : -1;
-  }
+  });
   std::vector<std::vector<std::tuple<int, bool, int>>> graph(regions);  // (other, flip, weight)
   for (const auto& [pair, b] : balance) {
     if (b == 0) continue;
@@ -74,9 +73,9 @@ void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
   // Per component: closed → positive volume; open → facing the viewpoint (if any).
   std::vector<double> volume(components, 0.0), facing(components, 0.0);
   std::vector<uint8_t> open(components, 0);
-  for (const auto& [key, faces] : edges) {
-    if (faces.size() == 1) open[component[face_region[faces[0].first]]] = 1;
-  }
+  edges.ForEach([&](const std::vector<EdgeUse>& faces) {
+    if (faces.size() == 1) open[component[face_region[faces[0].face]]] = 1;
+  });
   for (size_t f = 0; f < nf; ++f) {
     const Eigen::Vector3d& a = mesh.vertices[mesh.faces[f][0]];
     const Eigen::Vector3d& b = mesh.vertices[mesh.faces[f][1]];

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "Eigen/Geometry"
+#include "edge_index.h"
 
 namespace primesh::mesh::internal {
 namespace {
@@ -119,24 +120,17 @@ struct OpenEdge {
 };
 
 // The one-face edges not on `free_edges`, in a deterministic order.
-std::vector<OpenEdge> OpenEdges(const TriangleMesh& mesh,
+std::vector<OpenEdge> OpenEdges(const TriangleMesh& mesh, const EdgeIndex& index,
                                 const std::vector<std::array<int32_t, 2>>& free_edges) {
-  std::map<std::pair<int32_t, int32_t>, std::vector<std::pair<int, int>>> edges;
-  for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    for (int i = 0; i < 3; ++i) {
-      const int32_t a = mesh.faces[f][i], b = mesh.faces[f][(i + 1) % 3];
-      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(f), i});
-    }
-  }
   std::vector<OpenEdge> open;
-  for (const auto& [key, faces] : edges) {
-    if (faces.size() != 1) continue;
-    if (std::binary_search(free_edges.begin(), free_edges.end(),
-                           std::array<int32_t, 2>{key.first, key.second})) {
+  for (const auto& [lo, hi] : index.SortedEdges()) {
+    const std::vector<EdgeUse>& uses = index.Uses(lo, hi);
+    if (uses.size() != 1) continue;
+    if (std::binary_search(free_edges.begin(), free_edges.end(), std::array<int32_t, 2>{lo, hi})) {
       continue;
     }
-    const auto& t = mesh.faces[faces[0].first];
-    open.push_back({t[faces[0].second], t[(faces[0].second + 1) % 3], faces[0].first});
+    const auto& t = mesh.faces[uses[0].face];
+    open.push_back({t[uses[0].corner], t[(uses[0].corner + 1) % 3], uses[0].face});
   }
   return open;
 }
@@ -226,41 +220,6 @@ bool KeepsFacing(const TriangleMesh& mesh, const std::array<int32_t, 3>& before,
   return n0.dot(n1) > 0.1 * n0.norm() * n1.norm();
 }
 
-// Faces per undirected edge, kept up to date while a pass edits the mesh.
-class EdgeCount {
- public:
-  explicit EdgeCount(const TriangleMesh& mesh) {
-    for (size_t f = 0; f < mesh.faces.size(); ++f) Add(mesh.faces[f], static_cast<int>(f), 1);
-  }
-  // delta +1 adds face f (with vertices t) to its edges, −1 removes it.
-  void Add(const std::array<int32_t, 3>& t, int f, int delta) {
-    for (int i = 0; i < 3; ++i) {
-      std::vector<int>& list = faces_[Key(t[i], t[(i + 1) % 3])];
-      if (delta > 0) {
-        list.push_back(f);
-      } else {
-        list.erase(std::remove(list.begin(), list.end(), f), list.end());
-      }
-    }
-  }
-  int operator()(int32_t a, int32_t b) const { return static_cast<int>(Faces(a, b).size()); }
-  const std::vector<int>& Faces(int32_t a, int32_t b) const {
-    static const std::vector<int> kNone;
-    auto it = faces_.find(Key(a, b));
-    return it == faces_.end() ? kNone : it->second;
-  }
-  template <typename Visit>
-  void ForEach(Visit visit) const {
-    for (const auto& [key, list] : faces_) visit(list);
-  }
-
- private:
-  static int64_t Key(int32_t a, int32_t b) {
-    return (static_cast<int64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
-  }
-  std::unordered_map<int64_t, std::vector<int>> faces_;
-};
-
 bool Runs(const std::array<int32_t, 3>& t, int32_t a, int32_t b) {
   for (int i = 0; i < 3; ++i) {
     if (t[i] == a && t[(i + 1) % 3] == b) return true;
@@ -273,20 +232,19 @@ bool Runs(const std::array<int32_t, 3>& t, int32_t a, int32_t b) {
 // it would leave an edge whose two faces run it the same way.
 class PairVotes {
  public:
-  PairVotes(const TriangleMesh& mesh, const std::vector<int>& face_region, const EdgeCount& count)
+  PairVotes(const TriangleMesh& mesh, const std::vector<int>& face_region, const EdgeIndex& index)
       : mesh_(mesh), face_region_(face_region) {
-    count.ForEach([&](const std::vector<int>& faces) {
-      if (faces.size() != 2) return;
-      const auto& t = mesh.faces[faces[0]];
+    index.ForEach([&](const std::vector<EdgeUse>& uses) {
+      if (uses.size() != 2) return;
+      const auto& t = mesh.faces[uses[0].face];
+      const auto& u = mesh.faces[uses[1].face];
       for (int i = 0; i < 3; ++i) {
         const int32_t a = t[i], b = t[(i + 1) % 3];
-        if (std::find(mesh.faces[faces[1]].begin(), mesh.faces[faces[1]].end(), a) ==
-                mesh.faces[faces[1]].end() ||
-            std::find(mesh.faces[faces[1]].begin(), mesh.faces[faces[1]].end(), b) ==
-                mesh.faces[faces[1]].end()) {
+        if (std::find(u.begin(), u.end(), a) == u.end() ||
+            std::find(u.begin(), u.end(), b) == u.end()) {
           continue;
         }
-        Vote(face_region[faces[0]], true, face_region[faces[1]], Runs(mesh.faces[faces[1]], a, b));
+        Vote(face_region[uses[0].face], true, face_region[uses[1].face], Runs(u, a, b));
         return;
       }
     });
@@ -306,11 +264,11 @@ class PairVotes {
   }
   // Whether face `t` of region `r`, about to run edge (a, b), agrees with the face already on
   // that edge (if one of another region is); records the vote when `record`.
-  bool Check(const std::array<int32_t, 3>& t, int r, int32_t a, int32_t b, const EdgeCount& count,
+  bool Check(const std::array<int32_t, 3>& t, int r, int32_t a, int32_t b, const EdgeIndex& index,
              bool record) {
-    const std::vector<int>& on = count.Faces(a, b);
+    const std::vector<EdgeUse>& on = index.Uses(a, b);
     if (on.size() != 1) return true;
-    const int g = on[0];
+    const int g = on[0].face;
     const bool ok = Agrees(r, Runs(t, a, b), face_region_[g], Runs(mesh_.faces[g], a, b));
     if (ok && record) Vote(r, Runs(t, a, b), face_region_[g], Runs(mesh_.faces[g], a, b));
     return ok;
@@ -326,15 +284,15 @@ class PairVotes {
 // that would give an edge a third face, or collapse a face, is not made.
 size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
                  std::vector<std::array<int32_t, 2>>& free_edges, double tolerance) {
-  const std::vector<OpenEdge> open = OpenEdges(mesh, free_edges);
+  EdgeIndex edges(mesh.faces);
+  const std::vector<OpenEdge> open = OpenEdges(mesh, edges, free_edges);
   if (open.empty()) return 0;
   OpenVertices index(mesh, face_region, open, CellSize(mesh, open, tolerance));
   std::unordered_map<int32_t, std::vector<int>> faces_of;
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
     for (int32_t v : mesh.faces[f]) faces_of[v].push_back(static_cast<int>(f));
   }
-  EdgeCount count(mesh);
-  PairVotes votes(mesh, face_region, count);
+  PairVotes votes(mesh, face_region, edges);
   std::vector<int32_t> ends;
   for (const OpenEdge& e : open) ends.push_back(e.a), ends.push_back(e.b);
   std::sort(ends.begin(), ends.end());
@@ -347,18 +305,18 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
       const std::array<int32_t, 3>& t = mesh.faces[f];
       if (t[0] == w || t[1] == w || t[2] == w) return false;  // the face would collapse
       for (int32_t y : t) {
-        if (y != u) moved[y] = count(u, y);
+        if (y != u) moved[y] = edges.Count(u, y);
       }
       // Nor may a face turn over (or nearly vanish): it would fold onto its neighbours.
       std::array<int32_t, 3> after = t;
       for (int32_t& v : after) v = v == u ? w : v;
       if (!KeepsFacing(mesh, t, after)) return false;
       for (int32_t y : after) {
-        if (y != w && !votes.Check(after, face_region[f], w, y, count, false)) return false;
+        if (y != w && !votes.Check(after, face_region[f], w, y, edges, false)) return false;
       }
     }
     for (const auto& [y, c] : moved) {
-      if (c + count(w, y) > 2) return false;
+      if (c + edges.Count(w, y) > 2) return false;
     }
     return true;
   };
@@ -376,12 +334,12 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
     for (const auto& [d, w] : near) {
       if (!can_merge(u, w)) continue;
       for (int f : faces_of[u]) {
-        count.Add(mesh.faces[f], f, -1);
+        edges.Remove(mesh.faces[f], f);
         for (int32_t& v : mesh.faces[f]) v = v == u ? w : v;
         for (int32_t y : mesh.faces[f]) {
-          if (y != w) votes.Check(mesh.faces[f], face_region[f], w, y, count, true);
+          if (y != w) votes.Check(mesh.faces[f], face_region[f], w, y, edges, true);
         }
-        count.Add(mesh.faces[f], f, 1);
+        edges.Add(mesh.faces[f], f);
         faces_of[w].push_back(f);
       }
       faces_of[u].clear();
@@ -410,11 +368,11 @@ size_t MergePass(TriangleMesh& mesh, std::vector<int>& face_region,
 // A split that would give an edge a third face is not made.
 size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
                  const std::vector<std::array<int32_t, 2>>& free_edges, double tolerance) {
-  const std::vector<OpenEdge> open = OpenEdges(mesh, free_edges);
+  EdgeIndex edges(mesh.faces);
+  const std::vector<OpenEdge> open = OpenEdges(mesh, edges, free_edges);
   if (open.empty()) return 0;
   const OpenVertices index(mesh, face_region, open, CellSize(mesh, open, tolerance));
-  EdgeCount count(mesh);
-  PairVotes votes(mesh, face_region, count);
+  PairVotes votes(mesh, face_region, edges);
   std::vector<uint8_t> touched(mesh.faces.size(), 0);
   size_t splits = 0;
   for (const OpenEdge& e : open) {
@@ -442,7 +400,7 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
       // neighbour along the other side (which is why the weld was not made).
       if (s <= 0.01 || s >= 0.99) return;
       if ((a + s * ab - p).norm() > reach) return;
-      if (count(v, apex) > 0) return;  // the fan's spoke would be a third face's edge
+      if (edges.Count(v, apex) > 0) return;  // the fan's spoke would be a third face's edge
       on.push_back({s, v});
     });
     if (on.empty()) continue;
@@ -454,21 +412,21 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
     bool fits = true;
     for (size_t k = 0; k + 1 < chain.size(); ++k) {
       const std::array<int32_t, 3> piece = {chain[k], chain[k + 1], apex};
-      fits &= count(chain[k], chain[k + 1]) < 2;
+      fits &= edges.Count(chain[k], chain[k + 1]) < 2;
       fits &= KeepsFacing(mesh, t, piece);
-      fits &= votes.Check(piece, region, chain[k], chain[k + 1], count, false);
+      fits &= votes.Check(piece, region, chain[k], chain[k + 1], edges, false);
     }
     if (!fits) continue;
     for (size_t k = 0; k + 1 < chain.size(); ++k) {
-      votes.Check({chain[k], chain[k + 1], apex}, region, chain[k], chain[k + 1], count, true);
+      votes.Check({chain[k], chain[k + 1], apex}, region, chain[k], chain[k + 1], edges, true);
     }
     touched[e.face] = 1;
-    count.Add(t, e.face, -1);
+    edges.Remove(t, e.face);
     mesh.faces[e.face] = {chain[0], chain[1], apex};
-    count.Add(mesh.faces[e.face], e.face, 1);
+    edges.Add(mesh.faces[e.face], e.face);
     for (size_t k = 1; k + 1 < chain.size(); ++k) {
       mesh.faces.push_back({chain[k], chain[k + 1], apex});
-      count.Add(mesh.faces.back(), static_cast<int>(mesh.faces.size() - 1), 1);
+      edges.Add(mesh.faces.back(), static_cast<int>(mesh.faces.size() - 1));
       mesh.face_primitive.push_back(mesh.face_primitive[e.face]);
       face_region.push_back(region);
       touched.push_back(1);
@@ -495,21 +453,15 @@ ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
 }
 
 size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region) {
-  std::map<std::pair<int32_t, int32_t>, std::vector<int>> edges;
-  for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    for (int i = 0; i < 3; ++i) {
-      const int32_t a = mesh.faces[f][i], b = mesh.faces[f][(i + 1) % 3];
-      edges[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(f));
-    }
-  }
+  const EdgeIndex index(mesh.faces);
   std::unordered_map<int, size_t> region_size;
   for (int r : face_region) ++region_size[r];
   std::vector<uint8_t> drop(mesh.faces.size(), 0);
   size_t removed = 0;
-  for (const auto& [key, all] : edges) {
+  for (const auto& [lo, hi] : index.SortedEdges()) {
     std::vector<int> faces;
-    for (int f : all) {
-      if (!drop[f]) faces.push_back(f);
+    for (const EdgeUse& u : index.Uses(lo, hi)) {
+      if (!drop[u.face]) faces.push_back(u.face);
     }
     if (faces.size() <= 2) continue;
     // Regions on the edge: the ones that run through it first, then the larger.
