@@ -2,7 +2,8 @@
 // (never from the raw points, so the scan's noise does not show in it). Each bounded region of a
 // shape — an outer loop with its holes, or the band between two loops that wind round a cylinder
 // or cone — is triangulated in the shape's own 2D chart by a constrained Delaunay triangulation
-// with Delaunay refinement (CGAL), the loops as constraints, and mapped back onto the shape.
+// with Delaunay refinement (CGAL), the loops as constraints (a loop that noise twisted across
+// itself untangled first), and mapped back onto the shape.
 // Curve points keep their exact 3D positions, and a run of intersection points two shapes share is
 // resampled once for both, so shared edges end with shared vertices; the pieces are welded by
 // exact position, open edges of neighbouring regions that nearly meet are zipped (vertices
