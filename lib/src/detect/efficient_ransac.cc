@@ -76,6 +76,12 @@ constexpr int kComplexTrials = 16;
 constexpr size_t kComplexMinSupport = 64;
 constexpr size_t kComplexWindow = 1024;
 constexpr size_t kComplexRefitPoints = 1024;
+// A candidate is refitted on at most this many points of its minimal set's octree cell (strided)
+// that support it, when there are at least kMinLocalRefitPoints: a minimal set's shape is a few σ
+// off, which on a curved shape of ν or so (an elbow's torus next to its pipes) leaves its score
+// too low ever to be extracted.
+constexpr size_t kLocalRefitPoints = 256;
+constexpr size_t kMinLocalRefitPoints = 16;
 constexpr uint32_t kComplexScorePoints = 16'384;
 // The band, in units of a point's tolerance, within which a larger shape explains a smaller
 // one's points (Detector::Finish).
@@ -237,6 +243,9 @@ class Detector {
     }
     return Refit(shape, p, n);
   }
+  // `shape` refitted on the unassigned points it supports among (strided) positions [lo, hi) —
+  // the octree cell its minimal set came from — when that gives it more of them.
+  Shape LocallyRefitted(const Shape& shape, uint32_t lo, uint32_t hi) const;
   // A more complex shape than `shape` (more degrees of freedom) whose connected support exceeds
   // kComplexGain × `support`, with that support, or nullopt. The search scores the simplest shape
   // that covers a part of a surface as well as the true one would (two sphere zones on one cone,
@@ -327,7 +336,9 @@ absl::Status Detector::DrawRound() {
       // The minimal set must support its own shape (§4.2's verification).
       bool valid = true;
       for (int i = 0; i < m && valid; ++i) valid = ws_.Supports(*shape, set[i]);
-      if (valid) drawn[b].push_back({*shape, level});
+      if (!valid) continue;
+      *shape = LocallyRefitted(*shape, lo, hi);
+      drawn[b].push_back({*shape, level});
     }
   }));
   draws_ += round;
@@ -363,6 +374,22 @@ absl::Status Detector::Refine() {
     PRIMESH_RETURN_IF_ERROR(EvaluateAll(std::move(overlap)));
   }
   return absl::OkStatus();
+}
+
+Shape Detector::LocallyRefitted(const Shape& shape, uint32_t lo, uint32_t hi) const {
+  const size_t stride = std::max<size_t>(1, (hi - lo) / kLocalRefitPoints);
+  auto local = [&](const Shape& s) {
+    std::vector<uint32_t> in;
+    for (uint32_t j = lo; j < hi; j += static_cast<uint32_t>(stride)) {
+      if (!assigned_[j] && ws_.Supports(s, j)) in.push_back(j);
+    }
+    return in;
+  };
+  const std::vector<uint32_t> in = local(shape);
+  if (in.size() < kMinLocalRefitPoints) return shape;
+  const std::optional<Shape> refit = RefitOn(shape, in);
+  if (!refit || local(*refit).size() < in.size()) return shape;
+  return *refit;
 }
 
 std::vector<uint32_t> Detector::Support(const Shape& shape) const {

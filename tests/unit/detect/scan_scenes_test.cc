@@ -47,5 +47,11 @@ TEST(ScanScenesTest, BothColumnsOfTheRoomAreFoundAt600kPoints) {
   EXPECT_EQ(Missed(testing::IndoorRoomScene(600'000, 1)), std::vector<std::string>{});
 }
 
+// The elbow's torus (1.2 ν) next to its two pipes: candidates straight from minimal sets, a few σ
+// off, never scored high enough to be extracted; refitted in their octree cell they do.
+TEST(ScanScenesTest, EveryShapeOfThePipeRackIsFound) {
+  EXPECT_EQ(Missed(testing::PipeRackScene(200'000, 1)), std::vector<std::string>{});
+}
+
 }  // namespace
 }  // namespace primesh::detect
