@@ -177,6 +177,14 @@ class Detector {
     for (size_t i = ws_.size(); i > 1; --i) {
       std::swap(permutation_[i - 1], permutation_[rng.UniformIndex(i)]);
     }
+    // The scoring reads the points in this order: a copy in it reads memory in sequence, not at
+    // random over the whole working set (scoring is most of the search on a large scan).
+    for (uint32_t i : permutation_) {
+      shuffled_.position.push_back(ws_.position[i]);
+      shuffled_.normal.push_back(ws_.normal[i]);
+      shuffled_.tolerance.push_back(ws_.tolerance[i]);
+      shuffled_.min_normal_cos.push_back(ws_.min_normal_cos[i]);
+    }
     subset_begin_ = {0};
     size_t size = kFirstSubset;
     while (subset_begin_.back() < ws_.size()) {
@@ -188,10 +196,9 @@ class Detector {
 
   void EvaluateNextSubset(Candidate& c) const {
     for (size_t j = subset_begin_[c.subsets]; j < subset_begin_[c.subsets + 1]; ++j) {
-      const uint32_t i = permutation_[j];
-      if (assigned_[i]) continue;
+      if (assigned_[permutation_[j]]) continue;
       ++c.tested;
-      c.hits += ws_.SupportWeight(c.shape, i);
+      c.hits += shuffled_.SupportWeight(c.shape, static_cast<uint32_t>(j));
     }
     ++c.subsets;
   }
@@ -279,6 +286,8 @@ class Detector {
   bool enabled_[kShapeTypeCount] = {};
   int max_minimal_ = 0;
   std::vector<uint32_t> permutation_;
+  // The working set's position, normal, tolerance and min_normal_cos in permutation_'s order.
+  internal::WorkingSet shuffled_;
   std::vector<size_t> subset_begin_;
   std::vector<uint8_t> assigned_;
   std::vector<int32_t> label_;
@@ -628,26 +637,39 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
 std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::ComplexContender(
     const Shape& shape, std::span<const uint32_t> support) const {
   if (support.size() < kComplexMinSupport) return std::nullopt;
+  // The minimal sets are drawn in sequence (the same stream whatever the thread count), then
+  // fitted and scored in parallel; the best is taken in drawing order.
   RandomStream rng(options_.seed, "detect.complex", shapes_.size());
-  std::optional<Candidate> best;
+  struct Trial {
+    ShapeType type;
+    Eigen::Vector3d p[4], n[4];
+  };
+  std::vector<Trial> trials;
   for (int t = 0; t < kShapeTypeCount; ++t) {
     const ShapeType type = ShapeType(t);
     if (!enabled_[t] || DegreesOfFreedom(type) <= DegreesOfFreedom(TypeOf(shape))) continue;
-    const int m = MinimalSetSize(type);
     for (int trial = 0; trial < kComplexTrials; ++trial) {
+      Trial& draw = trials.emplace_back();
+      draw.type = type;
       const size_t first = rng.UniformIndex(support.size());
       const size_t lo = first >= kComplexWindow ? first - kComplexWindow : 0;
       const size_t hi = std::min(support.size(), first + kComplexWindow);
-      Eigen::Vector3d p[4], n[4];
-      for (int i = 0; i < m; ++i) {
+      for (int i = 0; i < MinimalSetSize(type); ++i) {
         const uint32_t j = support[i == 0 ? first : lo + rng.UniformIndex(hi - lo)];
-        p[i] = ws_.position[j];
-        n[i] = ws_.normal[j];
+        draw.p[i] = ws_.position[j];
+        draw.n[i] = ws_.normal[j];
       }
-      std::optional<Shape> fit = FitMinimal(type, {p, size_t(m)}, {n, size_t(m)});
+    }
+  }
+  std::vector<std::optional<Candidate>> scored(trials.size());
+  (void)ParallelFor(context_, trials.size(), 1, [&](size_t begin, size_t end, size_t) {
+    for (size_t k = begin; k < end; ++k) {
+      const Trial& draw = trials[k];
+      const size_t m = static_cast<size_t>(MinimalSetSize(draw.type));
+      std::optional<Shape> fit = FitMinimal(draw.type, {draw.p, m}, {draw.n, m});
       if (!fit) continue;
-      // Supporting points strided over the support: enough for a first refit, cheap on a shape of
-      // a hundred thousand points.
+      // Supporting points strided over the support: enough for a first refit, cheap on a shape
+      // of a hundred thousand points.
       const size_t stride = std::max<size_t>(1, support.size() / kComplexRefitPoints);
       std::vector<uint32_t> in;
       for (size_t j = 0; j < support.size(); j += stride) {
@@ -657,8 +679,12 @@ std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::ComplexContende
       if (std::optional<Shape> refit = RefitOn(*fit, in)) fit = refit;
       Candidate c{*fit, 0};
       while (c.subsets < subset_count() && c.tested < kComplexScorePoints) EvaluateNextSubset(c);
-      if (!best || Expected(c) > Expected(*best)) best = c;
+      scored[k] = c;
     }
+  });
+  std::optional<Candidate> best;
+  for (const std::optional<Candidate>& c : scored) {
+    if (c && (!best || Expected(*c) > Expected(*best))) best = c;
   }
   if (!best || Expected(*best) < kComplexGain * static_cast<double>(support.size())) {
     return std::nullopt;
