@@ -8,6 +8,16 @@
 //   for (const Primitive& p : d.primitives) Use(p.shape, p.point_count, p.rms);
 //   int32_t label_of_point_7 = d.labels[7];       // index into d.primitives, −1 = none
 //
+// Beyond the paper and Schnabel et al., each for a failure seen on noisy scans (the constants and
+// their reasons are in efficient_ransac.cc): every candidate is refitted on the points of its
+// minimal set's octree cell that support it, and refitted again on its connected support when it
+// loses the comparison before extraction; a more complex shape fitted inside a curved shape's
+// support replaces it when it explains 1.1× the points (a cone's zone taken by a sphere); a curved
+// shape that a few planes explain as well (a blurred edge) and a support too sparse for a sampled
+// surface (scattered outliers) are rejected; a new shape joins an extracted one when their joint
+// refit explains 90 % of each as one connected piece; at the end smaller shapes that larger ones
+// explain are dropped and every point goes to the shape it supports best.
+//
 // The same input, estimates and seed give the same primitives and labels for any thread count.
 #ifndef PRIMESH_DETECT_EFFICIENT_RANSAC_H_
 #define PRIMESH_DETECT_EFFICIENT_RANSAC_H_
