@@ -158,14 +158,17 @@ void Smooth(std::vector<Eigen::Vector2d>& p) {
   }
 }
 
-// The outline loops of the largest connected part of the points at 2D coordinates `uv` (lengths
-// on the surface), on a grid of cells of `cell_factor` × the median ε_k, in uv; each loop with
-// the points on its left, and whether it is outer (counter-clockwise).
-std::vector<std::pair<std::vector<Eigen::Vector2d>, bool>> OutlineInUv(
-    const std::vector<Eigen::Vector2d>& uv, std::vector<float> radius, double cell_factor,
-    int min_loop_points) {
+// The outline grid's cell: `cell_factor` × the median ε_k of the points.
+double OutlineCell(std::vector<float> radius, double cell_factor) {
   std::nth_element(radius.begin(), radius.begin() + radius.size() / 2, radius.end());
-  double cell = cell_factor * radius[radius.size() / 2];
+  return cell_factor * radius[radius.size() / 2];
+}
+
+// The outline loops of the largest connected part of the points at 2D coordinates `uv` (lengths
+// on the surface), on a grid of cells of `cell` (coarser when that would be too many cells), in
+// uv; each loop with the points on its left, and whether it is outer (counter-clockwise).
+std::vector<std::pair<std::vector<Eigen::Vector2d>, bool>> OutlineInUv(
+    const std::vector<Eigen::Vector2d>& uv, double cell, int min_loop_points) {
   Eigen::Vector2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
   for (const Eigen::Vector2d& p : uv) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   const Eigen::Vector2d extent = hi - lo;
@@ -205,7 +208,8 @@ std::vector<OutlineLoop> PlaneOutline(const detect::Plane& plane, const ShapePoi
   }
   std::vector<OutlineLoop> out;
   const double offset = -plane.d;  // the plane's points satisfy n · x = −d
-  for (auto& [loop, outer] : OutlineInUv(uv, points.radius, cell_factor, min_loop_points)) {
+  const double cell = OutlineCell(points.radius, cell_factor);
+  for (auto& [loop, outer] : OutlineInUv(uv, cell, min_loop_points)) {
     OutlineLoop o{.points = {}, .outer = outer};
     for (const Eigen::Vector2d& c : loop) o.points.push_back(c.x() * e0 + c.y() * e1 + offset * n);
     out.push_back(std::move(o));
@@ -237,9 +241,8 @@ std::vector<OutlineLoop> CylinderOutline(const detect::Cylinder& cylinder,
       cut = 0.5 * (sorted[k] + sorted[k - 1]);
     }
   }
-  std::vector<float> radius = points.radius;
-  std::nth_element(radius.begin(), radius.begin() + radius.size() / 2, radius.end());
-  if (gap * r < 2.0 * cell_factor * radius[radius.size() / 2]) return {};
+  const double cell = OutlineCell(points.radius, cell_factor);
+  if (gap * r < 2.0 * cell) return {};
   // u = r · angle runs so that (u, height) turns counter-clockwise about the shape's normal.
   const Eigen::Vector3d q0 = points.position[0] - cylinder.axis_point;
   const Eigen::Vector3d radial0 = (q0 - q0.dot(a) * a).normalized();
@@ -251,7 +254,7 @@ std::vector<OutlineLoop> CylinderOutline(const detect::Cylinder& cylinder,
     uv[k] = {sign * r * unwrapped, (points.position[k] - cylinder.axis_point).dot(a)};
   }
   std::vector<OutlineLoop> out;
-  for (auto& [loop, outer] : OutlineInUv(uv, points.radius, cell_factor, min_loop_points)) {
+  for (auto& [loop, outer] : OutlineInUv(uv, cell, min_loop_points)) {
     OutlineLoop o{.points = {}, .outer = outer};
     for (const Eigen::Vector2d& c : loop) {
       const double t = sign * c.x() / r;

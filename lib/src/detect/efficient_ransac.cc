@@ -250,6 +250,12 @@ class Detector {
     }
     return Refit(shape, p, n);
   }
+  // The summed support weight of the points `support` (a candidate's exact score on them).
+  double Score(const Shape& shape, std::span<const uint32_t> support) const {
+    double score = 0.0;
+    for (uint32_t i : support) score += ws_.SupportWeight(shape, i);
+    return score;
+  }
   // `shape` refitted on the unassigned points it supports among (strided) positions [lo, hi) —
   // the octree cell its minimal set came from — when that gives it more of them.
   Shape LocallyRefitted(const Shape& shape, uint32_t lo, uint32_t hi) const;
@@ -504,8 +510,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   for (size_t c = 0; c < candidates_.size(); ++c) {
     if (c != best) runner_up = std::max(runner_up, Expected(candidates_[c]));
   }
-  double score = 0.0;
-  for (uint32_t i : support) score += ws_.SupportWeight(shape, i);
+  const double score = Score(shape, support);
   const bool goes_back = !known_best && score < runner_up;
   // Refit on the connected support, then take the support of the refitted shape (§4.5). Also
   // when the candidate goes back, which it does refitted, with the refitted shape's score: a
@@ -524,8 +529,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     c.shape = shape;
     c.subsets = subset_count();
     c.tested = static_cast<uint32_t>(remaining_);
-    c.hits = 0.0;
-    for (uint32_t i : support) c.hits += ws_.SupportWeight(shape, i);
+    c.hits = Score(shape, support);
     return false;
   }
   candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
