@@ -114,8 +114,8 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
 }
 
 bool ExplainedByPlanes(const Shape& shape, std::span<const uint32_t> support,
-                       const WorkingSet& points, int max_planes, double ratio, int trials,
-                       uint64_t seed) {
+                       const WorkingSet& points, int max_planes, double ratio, double fit_margin,
+                       int trials, uint64_t seed) {
   if (support.empty()) return false;
   double planes_squared = 0.0, shape_squared = 0.0;
   std::vector<uint32_t> rest(support.begin(), support.end());
@@ -155,7 +155,8 @@ bool ExplainedByPlanes(const Shape& shape, std::span<const uint32_t> support,
       shape_squared += ds * ds;
     }
     explained += best.size();
-    if (static_cast<double>(explained) >= needed) return planes_squared <= shape_squared;
+    if (static_cast<double>(explained) >= needed)
+      return planes_squared <= fit_margin * shape_squared;
     std::vector<uint32_t> left;
     std::set_difference(rest.begin(), rest.end(), best.begin(), best.end(),
                         std::back_inserter(left));

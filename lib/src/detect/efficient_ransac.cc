@@ -58,10 +58,13 @@ constexpr double kMaxNormalDeviation = 50.0 * std::numbers::pi / 180.0;
 constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 
 // A curved shape is rejected at extraction when this many planes support this fraction of its
-// points and fit them at least as closely (internal::ExplainedByPlanes): a cylinder wrapped round
-// a box holds four faces, a sphere round one all six.
+// points and fit them about as closely (internal::ExplainedByPlanes): a cylinder wrapped round
+// a box holds four faces, a sphere round one all six. The margin: at 2 % noise a cone over two
+// faces of a box fits them exactly as well as the two planes (squared sums within 2 %), while the
+// planes over real curved shapes of the unit scenes sum 1.5–2.7 times the shape's.
 constexpr int kEdgePlanes = 6;
 constexpr double kEdgePlanesRatio = 0.8;
+constexpr double kEdgePlanesFitMargin = 1.25;
 constexpr int kEdgePlaneTrials = 24;
 // A shape gives way to a more complex one fitted inside its support (Detector::ComplexContender)
 // when that one's connected support is kComplexGain times larger. Per more complex type,
@@ -556,7 +559,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   if (support.size() < min_support_) return false;
   if (TypeOf(shape) != ShapeType::kPlane && enabled_[0] &&
       internal::ExplainedByPlanes(shape, support, ws_, kEdgePlanes, kEdgePlanesRatio,
-                                  kEdgePlaneTrials, options_.seed ^ draws_)) {
+                                  kEdgePlanesFitMargin, kEdgePlaneTrials, options_.seed ^ draws_)) {
     ++rejected_as_planes_;
     return false;
   }
@@ -604,12 +607,13 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
         connected_old < kSamePieceRatio * static_cast<double>(members_[s].size())) {
       continue;
     }
-    // A curved shape that takes over one of another type must pass the test each curved shape
-    // passed alone: two pieces round a box's edges may make one wrapping shape.
-    if (TypeOf(shapes_[s]) != TypeOf(shape) && TypeOf(*joint) != ShapeType::kPlane) {
+    // A curved joint must pass the test each curved shape passed alone: two pieces round a box's
+    // edges, of one type or of two, may make one wrapping shape.
+    if (TypeOf(*joint) != ShapeType::kPlane) {
       std::sort(both.begin(), both.end());
       if (internal::ExplainedByPlanes(*joint, both, ws_, kEdgePlanes, kEdgePlanesRatio,
-                                      kEdgePlaneTrials, options_.seed ^ draws_)) {
+                                      kEdgePlanesFitMargin, kEdgePlaneTrials,
+                                      options_.seed ^ draws_)) {
         continue;
       }
     }
