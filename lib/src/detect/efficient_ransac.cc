@@ -62,6 +62,9 @@ constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 // a box holds four faces, a sphere round one all six. The margin: at 2 % noise a cone over two
 // faces of a box fits them exactly as well as the two planes (squared sums within 2 %), while the
 // planes over real curved shapes of the unit scenes sum 1.5–2.7 times the shape's.
+// The scanner's near field (Detector::InSensorNearField): within this fraction of the scene's
+// diagonal of the sensor.
+constexpr double kNearFieldFraction = 0.05;
 constexpr int kEdgePlanes = 6;
 constexpr double kEdgePlanesRatio = 0.8;
 constexpr double kEdgePlanesFitMargin = 1.25;
@@ -142,15 +145,21 @@ struct Candidate {
 
 class Detector {
  public:
-  Detector(WorkingSet ws, const DetectOptions& options, size_t min_support, RunContext& context)
+  // `sensor`: where the scan was taken from, when known.
+  Detector(WorkingSet ws, const DetectOptions& options, size_t min_support,
+           std::optional<Eigen::Vector3d> sensor, RunContext& context)
       : ws_(std::move(ws)),
         options_(options),
         min_support_(min_support),
+        sensor_(sensor),
         context_(context),
         octree_(SortedCodes()),
         assigned_(ws_.size(), 0),
         label_(ws_.size(), -1),
         remaining_(ws_.size()) {
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& p : ws_.position) box.extend(p);
+    scene_diagonal_ = box.isEmpty() ? 0.0 : box.diagonal().norm();
     enabled_[0] = options.planes;
     enabled_[1] = options.spheres;
     enabled_[2] = options.cylinders;
@@ -166,6 +175,20 @@ class Detector {
   absl::Status Run(Detection& out);
 
  private:
+  // A shape that lies wholly in the scanner's near field is its own returns, not a surface of the
+  // scene: room_scan1 holds 18 % of its points 0.10–0.20 m from the sensor, at eleven distinct
+  // ranges, which made spheres, cones and planes round it. The near field is small against the
+  // scene, so that a default viewpoint (PCL writes VIEWPOINT 0 0 0 into every PCD file, scanned or
+  // not) costs a model at most the shapes within that distance of its origin.
+  bool InSensorNearField(std::span<const uint32_t> support) const {
+    if (!sensor_ || support.empty()) return false;
+    const double reach = kNearFieldFraction * scene_diagonal_;
+    for (uint32_t i : support) {
+      if ((ws_.position[i] - *sensor_).squaredNorm() >= reach * reach) return false;
+    }
+    return true;
+  }
+
   std::vector<uint64_t> SortedCodes() const {
     std::vector<Eigen::Vector3f> p(ws_.size());
     for (size_t i = 0; i < ws_.size(); ++i) p[i] = ws_.position[i].cast<float>();
@@ -238,10 +261,12 @@ class Detector {
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
                                                  std::span<const uint32_t> members) const;
   bool LooselySupports(const Shape& shape, uint32_t i) const;
-  // Whether a shape was added (the candidate may go back re-scored, or fall below ν).
-  // `known_best`: the candidate's connected score was already found the best known one; skip the
-  // comparison with the runner-up.
+  // Whether a shape was added, or points taken out of the search as the scanner's own returns
+  // (the candidate may go back re-scored, or fall below ν). `known_best`: the candidate's connected
+  // score was already found the best known one; skip the comparison with the runner-up.
   absl::StatusOr<bool> Extract(size_t best, bool known_best = false);
+  // Takes `points` out of the search and rescores the candidates.
+  absl::Status Take(std::span<const uint32_t> points);
   // Refit(shape) by least squares on the working-set points `members`.
   std::optional<Shape> RefitOn(const Shape& shape, std::span<const uint32_t> members) const {
     std::vector<Eigen::Vector3d> p, n;
@@ -290,6 +315,8 @@ class Detector {
   WorkingSet ws_;
   const DetectOptions& options_;
   size_t min_support_;
+  std::optional<Eigen::Vector3d> sensor_;
+  double scene_diagonal_ = 0.0;  // of the working set
   RunContext& context_;
   internal::MortonOctree octree_;
   bool enabled_[kShapeTypeCount] = {};
@@ -311,6 +338,7 @@ class Detector {
   size_t rejected_as_planes_ = 0;
   size_t replaced_by_complex_ = 0;
   size_t rejected_as_sparse_ = 0;
+  size_t rejected_in_near_field_ = 0;
   size_t failed_extractions_ = 0;
 };
 
@@ -571,6 +599,11 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     ++rejected_as_sparse_;
     return false;
   }
+  if (InSensorNearField(support)) {  // out of the search, unlabelled, so it stops winning
+    ++rejected_in_near_field_;
+    PRIMESH_RETURN_IF_ERROR(Take(support));
+    return true;
+  }
   // A piece of a shape already found — the two supports cut apart by the bitmap or the bias test
   // because the first fit was off, or a zone of a cone taken first by a sphere or a cylinder that
   // fits it as well — joins it: when the more complex of the two shapes, refitted on both
@@ -626,20 +659,22 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     members_.emplace_back();
     boxes_.emplace_back();
   }
-  for (uint32_t i : support) {
-    assigned_[i] = 1;
-    label_[i] = id;
-  }
+  for (uint32_t i : support) label_[i] = id;
   members_[id].insert(members_[id].end(), support.begin(), support.end());
   boxes_[id].extend(box);
-  remaining_ -= support.size();
   level_weight_[level] += static_cast<double>(support.size()) / min_support_;
+  PRIMESH_RETURN_IF_ERROR(Take(support));
+  return true;
+}
+
+absl::Status Detector::Take(std::span<const uint32_t> points) {
+  for (uint32_t i : points) assigned_[i] = 1;
+  remaining_ -= points.size();
   // Scores of the other candidates counted points that are now taken: evaluate them afresh.
   for (Candidate& c : candidates_) c.subsets = c.hits = c.tested = 0;
   std::vector<size_t> all(candidates_.size());
   for (size_t c = 0; c < all.size(); ++c) all[c] = c;
-  PRIMESH_RETURN_IF_ERROR(EvaluateAll(std::move(all)));
-  return true;
+  return EvaluateAll(std::move(all));
 }
 
 std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::ComplexContender(
@@ -783,6 +818,7 @@ absl::Status Detector::Run(Detection& out) {
   out.replaced_by_simpler += replaced_at_extraction_;
   out.rejected_as_planes = rejected_as_planes_;
   out.rejected_as_sparse = rejected_as_sparse_;
+  out.rejected_in_near_field = rejected_in_near_field_;
   out.replaced_by_complex = replaced_by_complex_;
   Finish(out);
   return absl::OkStatus();
@@ -925,7 +961,9 @@ absl::StatusOr<Detection> Detect(const cloud::PointCloud& cloud,
     context.ReportProgress("detect", 1.0);
     return out;
   }
-  Detector detector(std::move(ws), options, out.min_support, context);
+  std::optional<Eigen::Vector3d> sensor;
+  if (cloud.viewpoint) sensor = cloud.viewpoint->origin;
+  Detector detector(std::move(ws), options, out.min_support, sensor, context);
   PRIMESH_RETURN_IF_ERROR(detector.Run(out));
   context.ReportProgress("detect", 1.0);
   return out;

@@ -184,6 +184,7 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"replaced_by_complex", r.detection.replaced_by_complex},
         {"rejected_as_planes", r.detection.rejected_as_planes},
         {"rejected_as_sparse", r.detection.rejected_as_sparse},
+        {"rejected_in_near_field", r.detection.rejected_in_near_field},
         {"redundant_removed", r.detection.redundant_removed},
         {"reassigned_points", r.detection.reassigned_points}}},
       {"boundary", {{"candidates", r.loops.candidates}, {"pruned", r.loops.pruned}}},

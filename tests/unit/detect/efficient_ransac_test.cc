@@ -309,6 +309,32 @@ TEST(DetectTest, ScatteredOutliersMakeNoShellRoundACurvedShape) {
   }
 }
 
+// A scanner's near-field returns: shells round the sensor at exact ranges (room_scan1 holds 18 % of
+// its points 0.10–0.20 m from the sensor, at eleven ranges). They make spheres (and cones and
+// planes) round the sensor unless the detector knows where the sensor is.
+TEST(DetectTest, TheScannersNearFieldReturnsMakeNoShape) {
+  Scene scene;
+  scene.cloud.Append(testing::SampleRectangle({0, 0, 0}, {4, 0, 0}, {0, 4, 0}, 12000, 41), 0);
+  scene.shapes.push_back({Plane{{0, 0, 1}, 0}, 0});
+  scene.cloud.Append(testing::SampleRectangle({4, 0, 0}, {0, 4, 0}, {0, 0, 2.5}, 8000, 42), 1);
+  scene.shapes.push_back({Plane{{1, 0, 0}, -4}, 1});
+  Corrupt(scene, 0.002, 0.0, 43);
+  const Eigen::Vector3d sensor(2, 2, 1.5);
+  scene.cloud.Append(testing::SampleSphere(sensor, 0.10, 1500, 50), 2);
+  scene.cloud.Append(testing::SampleSphere(sensor, 0.16, 1500, 51), 3);
+  const Outcome blind = DetectScene(scene);
+  EXPECT_GT(blind.detection.primitives.size(), 2u)
+      << "without the sensor, the shells should make shapes" << Describe(blind.detection);
+
+  scene.cloud.cloud.viewpoint = cloud::Viewpoint{.origin = sensor};
+  const Outcome out = DetectScene(scene);
+  EXPECT_EQ(out.detection.primitives.size(), 2u) << Describe(out.detection);
+  EXPECT_GE(out.detection.rejected_in_near_field, 1u);
+  for (size_t t = 0; t < scene.shapes.size(); ++t) {
+    EXPECT_GE(out.iou[t], 0.9) << "true shape " << t << Describe(out.detection);
+  }
+}
+
 TEST(DetectTest, APlaneIsNotReportedAsACurvedShape) {
   Scene scene;
   scene.cloud = testing::SampleRectangle({0, 0, 0}, {3, 0, 0}, {0, 2, 0}, 20000, 31);
