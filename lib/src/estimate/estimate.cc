@@ -135,10 +135,15 @@ class Neighborhood {
     const float r2 = static_cast<float>(r * r);
     for (;;) {
       if (covered_ < r2 && !Fetch(static_cast<float>(r))) return false;
-      selected_.clear();
+      // Branch-free: about half of a fetched list lies within r, so a branch would mispredict
+      // on every other point.
+      selected_.resize(list_.size());
+      size_t count = 0;
       for (const Neighbor& n : list_) {
-        if (n.squared_distance < r2) selected_.push_back(n);
+        selected_[count] = n;
+        count += n.squared_distance < r2 ? 1 : 0;
       }
+      selected_.resize(count);
       if (selected_.size() <= kMaxNeighborhood) return true;
       if (++level_ >= pyramid_.levels()) return false;
       covered_ = 0.0f;  // refetch on the coarser level
