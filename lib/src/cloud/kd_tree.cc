@@ -90,11 +90,84 @@ class RadiusCollector {
 
 }  // namespace
 
+// nanoflann builds the tree; the searches below walk it themselves, exactly as
+// KDTreeSingleIndexAdaptor::findNeighbors does (the same visiting order, pruning and float
+// arithmetic, hence the same results in the same order), but read each leaf's points from a copy
+// laid out in leaf order: nanoflann reaches them through its index permutation, one scattered
+// load per point, which is most of the time of a radius query.
 struct KdTree::Index {
   explicit Index(std::span<const Eigen::Vector3f> points)
-      : adaptor{points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
+      : adaptor{points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
+    leaf_points.reserve(tree.vAcc.size());
+    for (const uint32_t i : tree.vAcc) leaf_points.push_back(points[i]);
+  }
+
+  // nanoflann's findNeighbors with a one-point query.
+  template <class Collector>
+  void Search(Collector& collector, const Eigen::Vector3f& query) const {
+    if (tree.vAcc.empty() || tree.root_node == nullptr) return;
+    float dists[3] = {0.0f, 0.0f, 0.0f};
+    float distsq = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      if (query[i] < tree.root_bbox[i].low) {
+        dists[i] = (query[i] - tree.root_bbox[i].low) * (query[i] - tree.root_bbox[i].low);
+        distsq += dists[i];
+      }
+      if (query[i] > tree.root_bbox[i].high) {
+        dists[i] = (query[i] - tree.root_bbox[i].high) * (query[i] - tree.root_bbox[i].high);
+        distsq += dists[i];
+      }
+    }
+    SearchLevel(collector, query.data(), tree.root_node, distsq, dists);
+  }
+
+  // nanoflann's searchLevel (epsError 1); false once the collector wants no more points.
+  template <class Collector>
+  bool SearchLevel(Collector& collector, const float* vec, const Tree::Node* node, float mindistsq,
+                   float* dists) const {
+    if (node->child1 == nullptr && node->child2 == nullptr) {
+      const float worst = collector.worstDist();
+      for (size_t i = node->node_type.lr.left; i < node->node_type.lr.right; ++i) {
+        const Eigen::Vector3f& p = leaf_points[i];
+        float dist = 0.0f;
+        const float d0 = vec[0] - p[0], d1 = vec[1] - p[1], d2 = vec[2] - p[2];
+        dist += d0 * d0;
+        dist += d1 * d1;
+        dist += d2 * d2;
+        if (dist < worst && !collector.addPoint(dist, tree.vAcc[i])) return false;
+      }
+      return true;
+    }
+    const int idx = node->node_type.sub.divfeat;
+    const float val = vec[idx];
+    const float diff1 = val - node->node_type.sub.divlow;
+    const float diff2 = val - node->node_type.sub.divhigh;
+    const Tree::Node* best;
+    const Tree::Node* other;
+    float cut_dist;
+    if (diff1 + diff2 < 0) {
+      best = node->child1;
+      other = node->child2;
+      cut_dist = (val - node->node_type.sub.divhigh) * (val - node->node_type.sub.divhigh);
+    } else {
+      best = node->child2;
+      other = node->child1;
+      cut_dist = (val - node->node_type.sub.divlow) * (val - node->node_type.sub.divlow);
+    }
+    if (!SearchLevel(collector, vec, best, mindistsq, dists)) return false;
+    const float dst = dists[idx];
+    mindistsq = mindistsq + cut_dist - dst;
+    dists[idx] = cut_dist;
+    if (mindistsq <= collector.worstDist()) {
+      if (!SearchLevel(collector, vec, other, mindistsq, dists)) return false;
+    }
+    dists[idx] = dst;
+    return true;
+  }
+
   Adaptor adaptor;
   Tree tree;
+  std::vector<Eigen::Vector3f> leaf_points;  // points[tree.vAcc[i]]
 };
 
 KdTree::KdTree(std::span<const Eigen::Vector3f> points)
@@ -107,14 +180,14 @@ void KdTree::Knn(const Eigen::Vector3f& query, size_t k, std::vector<Neighbor>& 
   KnnCollector collector(k, out);
   if (k == 0) return;
   out.reserve(k);
-  index_->tree.findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  index_->Search(collector, query);
 }
 
 void KdTree::Radius(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out,
                     NeighborOrder order) const {
   RadiusCollector collector(radius * radius, out);
   out.clear();
-  index_->tree.findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  index_->Search(collector, query);
   if (order == NeighborOrder::kSorted) SortNeighbors(out);
 }
 
@@ -122,7 +195,7 @@ bool KdTree::RadiusAtMost(const Eigen::Vector3f& query, float radius, size_t lim
                           std::vector<Neighbor>& out) const {
   RadiusCollector collector(radius * radius, out, limit);
   out.clear();
-  index_->tree.findNeighbors(collector, query.data(), nanoflann::SearchParams());
+  index_->Search(collector, query);
   return out.size() <= limit;
 }
 
