@@ -31,6 +31,16 @@ bool Closer(const Neighbor& a, const Neighbor& b) {
 
 void SortNeighbors(std::vector<Neighbor>& out) { std::sort(out.begin(), out.end(), Closer); }
 
+// nanoflann's L2_Simple_Adaptor::evalMetric for one point, operation for operation.
+inline float SquaredDistance(const float* query, const Eigen::Vector3f& p) {
+  float dist = 0.0f;
+  const float d0 = query[0] - p[0], d1 = query[1] - p[1], d2 = query[2] - p[2];
+  dist += d0 * d0;
+  dist += d1 * d1;
+  dist += d2 * d2;
+  return dist;
+}
+
 // nanoflann offers a leaf point to a result set only when its distance is strictly below
 // worstDist(), so the collectors below report the next float above their bound: a point exactly
 // at the bound (a duplicate for radius 0, a tie with the k-th neighbour) still reaches addPoint.
@@ -81,6 +91,27 @@ class RadiusCollector {
   }
   float worstDist() const { return worst_; }
 
+  // The points of one leaf (`points[i]` is point `indices[i]`), in order, as addPoint would take
+  // them, but without a branch per point: a leaf's points straddle the sphere unpredictably.
+  // Checks the limit once per leaf, which changes only which arbitrary subset a failed query
+  // leaves behind.
+  bool AddLeaf(const float* query, const Eigen::Vector3f* points, const uint32_t* indices,
+               size_t n) {
+    constexpr size_t kBlock = 16;
+    Neighbor block[kBlock];
+    for (size_t begin = 0; begin < n; begin += kBlock) {
+      const size_t end = std::min(n, begin + kBlock);
+      size_t count = 0;
+      for (size_t i = begin; i < end; ++i) {
+        const float dist = SquaredDistance(query, points[i]);
+        block[count] = {indices[i], dist};
+        count += dist <= radius_sq_ ? 1 : 0;
+      }
+      out_.insert(out_.end(), block, block + count);
+    }
+    return out_.size() <= limit_;
+  }
+
  private:
   float radius_sq_;
   float worst_;
@@ -126,17 +157,18 @@ struct KdTree::Index {
   bool SearchLevel(Collector& collector, const float* vec, const Tree::Node* node, float mindistsq,
                    float* dists) const {
     if (node->child1 == nullptr && node->child2 == nullptr) {
-      const float worst = collector.worstDist();
-      for (size_t i = node->node_type.lr.left; i < node->node_type.lr.right; ++i) {
-        const Eigen::Vector3f& p = leaf_points[i];
-        float dist = 0.0f;
-        const float d0 = vec[0] - p[0], d1 = vec[1] - p[1], d2 = vec[2] - p[2];
-        dist += d0 * d0;
-        dist += d1 * d1;
-        dist += d2 * d2;
-        if (dist < worst && !collector.addPoint(dist, tree.vAcc[i])) return false;
+      const size_t left = node->node_type.lr.left, right = node->node_type.lr.right;
+      if constexpr (requires { collector.AddLeaf(vec, nullptr, nullptr, 0); }) {
+        return collector.AddLeaf(vec, leaf_points.data() + left, tree.vAcc.data() + left,
+                                 right - left);
+      } else {
+        const float worst = collector.worstDist();
+        for (size_t i = left; i < right; ++i) {
+          const float dist = SquaredDistance(vec, leaf_points[i]);
+          if (dist < worst && !collector.addPoint(dist, tree.vAcc[i])) return false;
+        }
+        return true;
       }
-      return true;
     }
     const int idx = node->node_type.sub.divfeat;
     const float val = vec[idx];
