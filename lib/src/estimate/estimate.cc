@@ -105,28 +105,32 @@ class Neighborhood {
   // until the next call. Empty when even the coarsest level holds too many.
   std::span<const Neighbor> Within(double r) {
     if (!Collect(r)) return {};
-    if (selected_.size() > kMaxFitPoints) {
-      const size_t n = selected_.size();
+    if (selected_count_ > kMaxFitPoints) {
+      const size_t n = selected_count_;
       for (size_t i = 0; i < kMaxFitPoints; ++i) selected_[i] = selected_[i * n / kMaxFitPoints];
-      selected_.resize(kMaxFitPoints);
+      selected_count_ = kMaxFitPoints;
     }
-    return selected_;
+    return Selected();
   }
 
   // Every neighbour strictly closer than r, the `nearest` closest first in (distance, index)
   // order, the rest in no particular order. Valid until the next call.
   std::span<const Neighbor> NearestFirstWithin(double r, size_t nearest) {
-    if (!Collect(r)) selected_.clear();
-    const auto middle = selected_.begin() + std::min(nearest, selected_.size());
-    std::partial_sort(selected_.begin(), middle, selected_.end(),
+    if (!Collect(r)) selected_count_ = 0;
+    const auto begin = selected_.begin();
+    const auto end = begin + static_cast<std::ptrdiff_t>(selected_count_);
+    std::partial_sort(begin,
+                      begin + static_cast<std::ptrdiff_t>(std::min(nearest, selected_count_)), end,
                       [](const Neighbor& a, const Neighbor& b) {
                         return a.squared_distance < b.squared_distance ||
                                (a.squared_distance == b.squared_distance && a.index < b.index);
                       });
-    return selected_;
+    return Selected();
   }
 
  private:
+  std::span<const Neighbor> Selected() const { return {selected_.data(), selected_count_}; }
+
   // Selects the neighbours closer than r; false when no level holds them within bounds. The
   // level for r is the finest (from the current one on) with at most kMaxNeighborhood points
   // within r: a function of r alone, whatever the earlier queries fetched, so that the result
@@ -137,14 +141,15 @@ class Neighborhood {
       if (covered_ < r2 && !Fetch(static_cast<float>(r))) return false;
       // Branch-free: about half of a fetched list lies within r, so a branch would mispredict
       // on every other point.
-      selected_.resize(list_.size());
+      // selected_ only grows, so that it is not filled with zeros again on every call.
+      if (selected_.size() < list_.size()) selected_.resize(list_.size());
       size_t count = 0;
       for (const Neighbor& n : list_) {
         selected_[count] = n;
         count += n.squared_distance < r2 ? 1 : 0;
       }
-      selected_.resize(count);
-      if (selected_.size() <= kMaxNeighborhood) return true;
+      selected_count_ = count;
+      if (count <= kMaxNeighborhood) return true;
       if (++level_ >= pyramid_.levels()) return false;
       covered_ = 0.0f;  // refetch on the coarser level
     }
@@ -172,7 +177,8 @@ class Neighborhood {
   const cloud::KdTree& tree_;
   Eigen::Vector3f center_;
   std::vector<Neighbor>& list_;
-  std::vector<Neighbor>& selected_;
+  std::vector<Neighbor>& selected_;  // its first selected_count_ entries
+  size_t selected_count_ = 0;
   std::vector<float>& distances_;
   float covered_;
   int level_ = 0;
