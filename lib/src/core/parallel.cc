@@ -5,6 +5,7 @@
 
 #include "oneapi/tbb/blocked_range.h"
 #include "oneapi/tbb/parallel_for.h"
+#include "oneapi/tbb/parallel_invoke.h"
 
 namespace primesh {
 
@@ -46,6 +47,11 @@ absl::Status ParallelFor(RunContext& context, size_t n, size_t grain,
         tbb::simple_partitioner());
   });
   return context.Check();
+}
+
+void ParallelInvoke(RunContext& context, absl::FunctionRef<void()> first,
+                    absl::FunctionRef<void()> second) {
+  context.arena().execute([&] { tbb::parallel_invoke([&] { first(); }, [&] { second(); }); });
 }
 
 }  // namespace primesh

@@ -324,6 +324,49 @@ std::optional<uint32_t> AdoptionSource(
   return nearest;
 }
 
+// Pass 3: Gaussian smoothing of the ε and σ fields of `in` over the inliers within 2 ε_k, into
+// `radius` and `sigma`. `pyramid_level` is each point's level at convergence.
+absl::Status SmoothFields(std::span<const Eigen::Vector3f> points,
+                          const internal::TreePyramid& pyramid,
+                          const std::vector<uint8_t>& pyramid_level, const PointEstimates& in,
+                          const EstimateOptions& options, RunContext& context,
+                          std::vector<float>& radius, std::vector<float>& sigma) {
+  const size_t n = points.size();
+  radius.resize(n);
+  sigma.resize(n);
+  return ParallelFor(
+      context, n, kGrain,
+      [&](size_t begin, size_t end, size_t) {
+        std::vector<Neighbor> hood;
+        for (size_t k = begin; k < end; ++k) {
+          radius[k] = in.radius[k];
+          sigma[k] = in.sigma[k];
+          if (in.outlier[k]) continue;
+          const double eps = in.radius[k];
+          // The smoothing radius takes in about four times the points of the noise fit's
+          // neighbourhood, which usually means the next coarser level.
+          if (pyramid.RadiusOnFinestLevel(pyramid_level[k], points[k],
+                                          static_cast<float>(options.smoothing_radius_factor * eps),
+                                          kMaxNeighborhood, hood) < 0) {
+            continue;
+          }
+          const double inv = 1.0 / (2.0 * eps * eps);
+          double w_sum = 0, r_sum = 0, s_sum = 0;
+          for (const Neighbor& nb : hood) {
+            if (in.outlier[nb.index]) continue;
+            const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
+            w_sum += w;
+            r_sum += w * in.radius[nb.index];
+            s_sum += w * in.sigma[nb.index];
+          }
+          if (w_sum == 0.0) continue;  // the level's points near it are all outliers
+          radius[k] = static_cast<float>(r_sum / w_sum);
+          sigma[k] = static_cast<float>(s_sum / w_sum);
+        }
+      },
+      {.stage = "estimate", .from = 0.6, .to = 0.95});
+}
+
 // Estimate() on points already in a spatially coherent order, which `tree` indexes.
 absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f>& points,
                                                const cloud::KdTree& tree,
@@ -425,60 +468,40 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
     if (out.outlier[k]) out.sigma[k] = 0.0f;
   }
 
-  // Pass 3: Gaussian smoothing of the ε and σ fields over the inliers within 2 ε_k.
-  if (options.smoothing_radius_factor > 0.0) {
-    std::vector<float> radius(n), sigma(n);
-    PRIMESH_RETURN_IF_ERROR(
-        ParallelFor(context, n, kGrain,
-                    [&](size_t begin, size_t end, size_t) {
-                      std::vector<Neighbor> hood;
-                      for (size_t k = begin; k < end; ++k) {
-                        radius[k] = out.radius[k];
-                        sigma[k] = out.sigma[k];
-                        if (out.outlier[k]) continue;
-                        const double eps = out.radius[k];
-                        // The smoothing radius takes in about four times the points of the noise
-                        // fit's neighbourhood, which usually means the next coarser level.
-                        if (pyramid.RadiusOnFinestLevel(
-                                pyramid_level[k], points[k],
-                                static_cast<float>(options.smoothing_radius_factor * eps),
-                                kMaxNeighborhood, hood) < 0) {
-                          continue;
-                        }
-                        const double inv = 1.0 / (2.0 * eps * eps);
-                        double w_sum = 0, r_sum = 0, s_sum = 0;
-                        for (const Neighbor& nb : hood) {
-                          if (out.outlier[nb.index]) continue;
-                          const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
-                          w_sum += w;
-                          r_sum += w * out.radius[nb.index];
-                          s_sum += w * out.sigma[nb.index];
-                        }
-                        if (w_sum == 0.0) continue;  // the level's points near it are all outliers
-                        radius[k] = static_cast<float>(r_sum / w_sum);
-                        sigma[k] = static_cast<float>(s_sum / w_sum);
-                      }
-                    },
-                    {.stage = "estimate", .from = 0.6, .to = 0.95}));
-    out.radius = std::move(radius);
-    out.sigma = std::move(sigma);
-  }
-
   // Orientation: towards the scanner when it is known, else consistent over the graph.
   NormalOrientation how = options.orientation;
   if (how == NormalOrientation::kAuto) {
     how = viewpoint ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kPropagate;
   }
-  if (how == NormalOrientation::kTowardsViewpoint) {
-    if (!viewpoint) {
-      return absl::InvalidArgumentError(
-          "EstimateOptions.orientation = kTowardsViewpoint, but neither the options nor the cloud "
-          "give a viewpoint");
+  if (how == NormalOrientation::kTowardsViewpoint && !viewpoint) {
+    return absl::InvalidArgumentError(
+        "EstimateOptions.orientation = kTowardsViewpoint, but neither the options nor the cloud "
+        "give a viewpoint");
+  }
+  auto orient = [&] {
+    if (how == NormalOrientation::kTowardsViewpoint) {
+      internal::OrientTowards(points, *viewpoint, out.normals);
+    } else if (how == NormalOrientation::kPropagate) {
+      out.oriented_parts =
+          internal::OrientByPropagation(points, graph, kGraphDegree, out.outlier, out.normals);
     }
-    internal::OrientTowards(points, *viewpoint, out.normals);
-  } else if (how == NormalOrientation::kPropagate) {
-    out.oriented_parts =
-        internal::OrientByPropagation(points, graph, kGraphDegree, out.outlier, out.normals);
+  };
+
+  // Pass 3, the smoothing, beside the orientation: the orientation is serial, reads only the
+  // graph, the outlier flags and the normals, and writes only the normals, which the smoothing
+  // does not touch, so one thread orients while the others smooth.
+  if (options.smoothing_radius_factor > 0.0) {
+    std::vector<float> radius, sigma;
+    absl::Status smoothing;
+    ParallelInvoke(context, orient, [&] {
+      smoothing =
+          SmoothFields(points, pyramid, pyramid_level, out, options, context, radius, sigma);
+    });
+    PRIMESH_RETURN_IF_ERROR(smoothing);
+    out.radius = std::move(radius);
+    out.sigma = std::move(sigma);
+  } else {
+    orient();
   }
   out.orientation_used = how;
   return out;

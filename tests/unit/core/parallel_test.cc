@@ -219,5 +219,30 @@ TEST(ParallelForTest, NestedLoopsRunInTheSameArena) {
   EXPECT_EQ(inner.load(), 80);
 }
 
+TEST(ParallelInvokeTest, RunsBothOnceWithOneThreadOrTwo) {
+  for (int threads : {1, 2}) {
+    RunContext context({.threads = threads});
+    int first = 0, second = 0;
+    ParallelInvoke(context, [&] { ++first; }, [&] { ++second; });
+    EXPECT_EQ(first, 1);
+    EXPECT_EQ(second, 1);
+  }
+}
+
+TEST(ParallelInvokeTest, ALoopInsideRunsInTheSameArena) {
+  RunContext context({.threads = 2});
+  std::atomic<int> visited{0};
+  bool other = false;
+  ParallelInvoke(
+      context, [&] { other = true; },
+      [&] {
+        EXPECT_TRUE(ParallelFor(context, 100, 7, [&](size_t begin, size_t end, size_t) {
+                      visited.fetch_add(static_cast<int>(end - begin));
+                    }).ok());
+      });
+  EXPECT_TRUE(other);
+  EXPECT_EQ(visited.load(), 100);
+}
+
 }  // namespace
 }  // namespace primesh

@@ -36,6 +36,12 @@ absl::Status ParallelFor(RunContext& context, size_t n, size_t grain,
                          absl::FunctionRef<void(size_t begin, size_t end, size_t chunk)> body,
                          ProgressSpan progress = {});
 
+// Runs `first` and `second` concurrently on the context's arena (one after the other when it has
+// one thread) and returns when both are done: two independent steps, such as a serial pass beside
+// a ParallelFor, whose threads then share the work. They must not write what the other reads.
+void ParallelInvoke(RunContext& context, absl::FunctionRef<void()> first,
+                    absl::FunctionRef<void()> second);
+
 }  // namespace primesh
 
 #endif  // PRIMESH_CORE_PARALLEL_H_
