@@ -87,10 +87,19 @@ class Neighborhood {
     if (sorted_) {
       d2 = list_[k].squared_distance;
     } else {
-      distances_.clear();
-      for (const Neighbor& n : list_) distances_.push_back(n.squared_distance);
-      std::nth_element(distances_.begin(), distances_.begin() + k, distances_.end());
-      d2 = distances_[k];
+      // The (k+1)-th smallest distance, as nth_element would find it, from the k + 1 smallest
+      // kept sorted: k is small and few distances displace one, far cheaper than a selection
+      // over the whole list.
+      distances_.assign(k + 1, std::numeric_limits<float>::infinity());
+      float* smallest = distances_.data();
+      for (const Neighbor& n : list_) {
+        const float d = n.squared_distance;
+        if (!(d < smallest[k])) continue;
+        size_t i = k;
+        for (; i > 0 && d < smallest[i - 1]; --i) smallest[i] = smallest[i - 1];
+        smallest[i] = d;
+      }
+      d2 = smallest[k];
     }
     if (d2 > 0.0f) return std::sqrt(d2);
     std::vector<Neighbor> nearest;  // rare: the fallback reads the k-NN list, whatever was fetched
