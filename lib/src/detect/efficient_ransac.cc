@@ -195,11 +195,16 @@ class Detector {
   uint32_t subset_count() const { return static_cast<uint32_t>(subset_begin_.size() - 1); }
 
   void EvaluateNextSubset(Candidate& c) const {
-    for (size_t j = subset_begin_[c.subsets]; j < subset_begin_[c.subsets + 1]; ++j) {
-      if (assigned_[permutation_[j]]) continue;
-      ++c.tested;
-      c.hits += shuffled_.SupportWeight(c.shape, static_cast<uint32_t>(j));
-    }
+    // One dispatch on the shape's type per subset rather than per point.
+    std::visit(
+        [&](const auto& shape) {
+          for (size_t j = subset_begin_[c.subsets]; j < subset_begin_[c.subsets + 1]; ++j) {
+            if (assigned_[permutation_[j]]) continue;
+            ++c.tested;
+            c.hits += shuffled_.SupportWeight(shape, static_cast<uint32_t>(j));
+          }
+        },
+        c.shape);
     ++c.subsets;
   }
 

@@ -26,7 +26,9 @@ struct WorkingSet {
   size_t size() const { return position.size(); }
 
   // §2.2's support test: close within the point's own tolerance, normal agreeing (either sign).
-  bool Supports(const Shape& shape, uint32_t i) const {
+  // `S` is Shape or one of its types (a loop over many points dispatches on the type once).
+  template <class S>
+  bool Supports(const S& shape, uint32_t i) const {
     return Distance(shape, position[i]) < tolerance[i] &&
            std::abs(NormalAt(shape, position[i]).dot(normal[i])) >= min_normal_cos[i];
   }
@@ -35,8 +37,10 @@ struct WorkingSet {
   // 1 − (distance / tolerance)² and the normal agreement rescaled from [min_normal_cos, 1]
   // (an MSAC-style truncated score). Candidates are ranked by the sum: a shape that only grazes
   // many points — a cone fitted into the corner of a box touches each face along a strip of
-  // points at the edge of its tolerance — scores far below one that runs through them.
-  double SupportWeight(const Shape& shape, uint32_t i) const {
+  // points at the edge of its tolerance — scores far below one that runs through them. `S` as
+  // for Supports.
+  template <class S>
+  double SupportWeight(const S& shape, uint32_t i) const {
     const double d = Distance(shape, position[i]) / tolerance[i];
     if (!(d < 1.0)) return 0.0;
     const double c = std::abs(NormalAt(shape, position[i]).dot(normal[i]));
