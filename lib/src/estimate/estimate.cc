@@ -87,10 +87,19 @@ class Neighborhood {
     if (sorted_) {
       d2 = list_[k].squared_distance;
     } else {
-      distances_.clear();
-      for (const Neighbor& n : list_) distances_.push_back(n.squared_distance);
-      std::nth_element(distances_.begin(), distances_.begin() + k, distances_.end());
-      d2 = distances_[k];
+      // The (k+1)-th smallest distance, as nth_element would find it, from the k + 1 smallest
+      // kept sorted: k is small and few distances displace one, far cheaper than a selection
+      // over the whole list.
+      distances_.assign(k + 1, std::numeric_limits<float>::infinity());
+      float* smallest = distances_.data();
+      for (const Neighbor& n : list_) {
+        const float d = n.squared_distance;
+        if (!(d < smallest[k])) continue;
+        size_t i = k;
+        for (; i > 0 && d < smallest[i - 1]; --i) smallest[i] = smallest[i - 1];
+        smallest[i] = d;
+      }
+      d2 = smallest[k];
     }
     if (d2 > 0.0f) return std::sqrt(d2);
     std::vector<Neighbor> nearest;  // rare: the fallback reads the k-NN list, whatever was fetched
@@ -105,28 +114,32 @@ class Neighborhood {
   // until the next call. Empty when even the coarsest level holds too many.
   std::span<const Neighbor> Within(double r) {
     if (!Collect(r)) return {};
-    if (selected_.size() > kMaxFitPoints) {
-      const size_t n = selected_.size();
+    if (selected_count_ > kMaxFitPoints) {
+      const size_t n = selected_count_;
       for (size_t i = 0; i < kMaxFitPoints; ++i) selected_[i] = selected_[i * n / kMaxFitPoints];
-      selected_.resize(kMaxFitPoints);
+      selected_count_ = kMaxFitPoints;
     }
-    return selected_;
+    return Selected();
   }
 
   // Every neighbour strictly closer than r, the `nearest` closest first in (distance, index)
   // order, the rest in no particular order. Valid until the next call.
   std::span<const Neighbor> NearestFirstWithin(double r, size_t nearest) {
-    if (!Collect(r)) selected_.clear();
-    const auto middle = selected_.begin() + std::min(nearest, selected_.size());
-    std::partial_sort(selected_.begin(), middle, selected_.end(),
+    if (!Collect(r)) selected_count_ = 0;
+    const auto begin = selected_.begin();
+    const auto end = begin + static_cast<std::ptrdiff_t>(selected_count_);
+    std::partial_sort(begin,
+                      begin + static_cast<std::ptrdiff_t>(std::min(nearest, selected_count_)), end,
                       [](const Neighbor& a, const Neighbor& b) {
                         return a.squared_distance < b.squared_distance ||
                                (a.squared_distance == b.squared_distance && a.index < b.index);
                       });
-    return selected_;
+    return Selected();
   }
 
  private:
+  std::span<const Neighbor> Selected() const { return {selected_.data(), selected_count_}; }
+
   // Selects the neighbours closer than r; false when no level holds them within bounds. The
   // level for r is the finest (from the current one on) with at most kMaxNeighborhood points
   // within r: a function of r alone, whatever the earlier queries fetched, so that the result
@@ -135,11 +148,17 @@ class Neighborhood {
     const float r2 = static_cast<float>(r * r);
     for (;;) {
       if (covered_ < r2 && !Fetch(static_cast<float>(r))) return false;
-      selected_.clear();
+      // Branch-free: about half of a fetched list lies within r, so a branch would mispredict
+      // on every other point.
+      // selected_ only grows, so that it is not filled with zeros again on every call.
+      if (selected_.size() < list_.size()) selected_.resize(list_.size());
+      size_t count = 0;
       for (const Neighbor& n : list_) {
-        if (n.squared_distance < r2) selected_.push_back(n);
+        selected_[count] = n;
+        count += n.squared_distance < r2 ? 1 : 0;
       }
-      if (selected_.size() <= kMaxNeighborhood) return true;
+      selected_count_ = count;
+      if (count <= kMaxNeighborhood) return true;
       if (++level_ >= pyramid_.levels()) return false;
       covered_ = 0.0f;  // refetch on the coarser level
     }
@@ -167,7 +186,8 @@ class Neighborhood {
   const cloud::KdTree& tree_;
   Eigen::Vector3f center_;
   std::vector<Neighbor>& list_;
-  std::vector<Neighbor>& selected_;
+  std::vector<Neighbor>& selected_;  // its first selected_count_ entries
+  size_t selected_count_ = 0;
   std::vector<float>& distances_;
   float covered_;
   int level_ = 0;
@@ -313,6 +333,49 @@ std::optional<uint32_t> AdoptionSource(
   return nearest;
 }
 
+// Pass 3: Gaussian smoothing of the ε and σ fields of `in` over the inliers within 2 ε_k, into
+// `radius` and `sigma`. `pyramid_level` is each point's level at convergence.
+absl::Status SmoothFields(std::span<const Eigen::Vector3f> points,
+                          const internal::TreePyramid& pyramid,
+                          const std::vector<uint8_t>& pyramid_level, const PointEstimates& in,
+                          const EstimateOptions& options, RunContext& context,
+                          std::vector<float>& radius, std::vector<float>& sigma) {
+  const size_t n = points.size();
+  radius.resize(n);
+  sigma.resize(n);
+  return ParallelFor(
+      context, n, kGrain,
+      [&](size_t begin, size_t end, size_t) {
+        std::vector<Neighbor> hood;
+        for (size_t k = begin; k < end; ++k) {
+          radius[k] = in.radius[k];
+          sigma[k] = in.sigma[k];
+          if (in.outlier[k]) continue;
+          const double eps = in.radius[k];
+          // The smoothing radius takes in about four times the points of the noise fit's
+          // neighbourhood, which usually means the next coarser level.
+          if (pyramid.RadiusOnFinestLevel(pyramid_level[k], points[k],
+                                          static_cast<float>(options.smoothing_radius_factor * eps),
+                                          kMaxNeighborhood, hood) < 0) {
+            continue;
+          }
+          const double inv = 1.0 / (2.0 * eps * eps);
+          double w_sum = 0, r_sum = 0, s_sum = 0;
+          for (const Neighbor& nb : hood) {
+            if (in.outlier[nb.index]) continue;
+            const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
+            w_sum += w;
+            r_sum += w * in.radius[nb.index];
+            s_sum += w * in.sigma[nb.index];
+          }
+          if (w_sum == 0.0) continue;  // the level's points near it are all outliers
+          radius[k] = static_cast<float>(r_sum / w_sum);
+          sigma[k] = static_cast<float>(s_sum / w_sum);
+        }
+      },
+      {.stage = "estimate", .from = 0.6, .to = 0.95});
+}
+
 // Estimate() on points already in a spatially coherent order, which `tree` indexes.
 absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f>& points,
                                                const cloud::KdTree& tree,
@@ -414,60 +477,40 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
     if (out.outlier[k]) out.sigma[k] = 0.0f;
   }
 
-  // Pass 3: Gaussian smoothing of the ε and σ fields over the inliers within 2 ε_k.
-  if (options.smoothing_radius_factor > 0.0) {
-    std::vector<float> radius(n), sigma(n);
-    PRIMESH_RETURN_IF_ERROR(
-        ParallelFor(context, n, kGrain,
-                    [&](size_t begin, size_t end, size_t) {
-                      std::vector<Neighbor> hood;
-                      for (size_t k = begin; k < end; ++k) {
-                        radius[k] = out.radius[k];
-                        sigma[k] = out.sigma[k];
-                        if (out.outlier[k]) continue;
-                        const double eps = out.radius[k];
-                        // The smoothing radius takes in about four times the points of the noise
-                        // fit's neighbourhood, which usually means the next coarser level.
-                        if (pyramid.RadiusOnFinestLevel(
-                                pyramid_level[k], points[k],
-                                static_cast<float>(options.smoothing_radius_factor * eps),
-                                kMaxNeighborhood, hood) < 0) {
-                          continue;
-                        }
-                        const double inv = 1.0 / (2.0 * eps * eps);
-                        double w_sum = 0, r_sum = 0, s_sum = 0;
-                        for (const Neighbor& nb : hood) {
-                          if (out.outlier[nb.index]) continue;
-                          const double w = std::exp(static_cast<float>(-nb.squared_distance * inv));
-                          w_sum += w;
-                          r_sum += w * out.radius[nb.index];
-                          s_sum += w * out.sigma[nb.index];
-                        }
-                        if (w_sum == 0.0) continue;  // the level's points near it are all outliers
-                        radius[k] = static_cast<float>(r_sum / w_sum);
-                        sigma[k] = static_cast<float>(s_sum / w_sum);
-                      }
-                    },
-                    {.stage = "estimate", .from = 0.6, .to = 0.95}));
-    out.radius = std::move(radius);
-    out.sigma = std::move(sigma);
-  }
-
   // Orientation: towards the scanner when it is known, else consistent over the graph.
   NormalOrientation how = options.orientation;
   if (how == NormalOrientation::kAuto) {
     how = viewpoint ? NormalOrientation::kTowardsViewpoint : NormalOrientation::kPropagate;
   }
-  if (how == NormalOrientation::kTowardsViewpoint) {
-    if (!viewpoint) {
-      return absl::InvalidArgumentError(
-          "EstimateOptions.orientation = kTowardsViewpoint, but neither the options nor the cloud "
-          "give a viewpoint");
+  if (how == NormalOrientation::kTowardsViewpoint && !viewpoint) {
+    return absl::InvalidArgumentError(
+        "EstimateOptions.orientation = kTowardsViewpoint, but neither the options nor the cloud "
+        "give a viewpoint");
+  }
+  auto orient = [&] {
+    if (how == NormalOrientation::kTowardsViewpoint) {
+      internal::OrientTowards(points, *viewpoint, out.normals);
+    } else if (how == NormalOrientation::kPropagate) {
+      out.oriented_parts =
+          internal::OrientByPropagation(points, graph, kGraphDegree, out.outlier, out.normals);
     }
-    internal::OrientTowards(points, *viewpoint, out.normals);
-  } else if (how == NormalOrientation::kPropagate) {
-    out.oriented_parts =
-        internal::OrientByPropagation(points, graph, kGraphDegree, out.outlier, out.normals);
+  };
+
+  // Pass 3, the smoothing, beside the orientation: the orientation is serial, reads only the
+  // graph, the outlier flags and the normals, and writes only the normals, which the smoothing
+  // does not touch, so one thread orients while the others smooth.
+  if (options.smoothing_radius_factor > 0.0) {
+    std::vector<float> radius, sigma;
+    absl::Status smoothing;
+    ParallelInvoke(context, orient, [&] {
+      smoothing =
+          SmoothFields(points, pyramid, pyramid_level, out, options, context, radius, sigma);
+    });
+    PRIMESH_RETURN_IF_ERROR(smoothing);
+    out.radius = std::move(radius);
+    out.sigma = std::move(sigma);
+  } else {
+    orient();
   }
   out.orientation_used = how;
   return out;
