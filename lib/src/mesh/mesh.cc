@@ -15,6 +15,7 @@
 #include "primesh/core/absl_compat.h"
 #include "repair.h"
 #include "triangulate.h"
+#include "unanswered.h"
 #include "untangle.h"
 
 namespace primesh::mesh {
@@ -629,10 +630,15 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
                                 result.chordal_tolerance);
   }
 
+  // Retraces and stubs among the runs no neighbour answers settled first (see unanswered.h);
+  // the zip tolerance is the distance within which two open edges count as one.
+  std::vector<optimize::Curve> settled = curves.curves;
+  internal::SettleUnansweredRuns(settled, options.zip_tolerance_fraction * diagonal);
+
   // Boundaries, and the free edges among them (by exact position, welded below).
   std::vector<std::vector<Boundary>> boundaries(shapes);
   SharedRuns shared_runs;
-  for (const optimize::Curve& c : curves.curves) {
+  for (const optimize::Curve& c : settled) {
     Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance,
                           shared_runs);
     RemoveSpikes(b);

@@ -375,6 +375,82 @@ TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
 }
 
+// Appends points of one kind, on the given neighbours, to a curve.
+void Append(optimize::Curve& c, const std::vector<Eigen::Vector3d>& points,
+            std::vector<int> adjacent) {
+  for (const Eigen::Vector3d& p : points) {
+    c.points.push_back(p);
+    c.kinds.push_back(adjacent.empty() ? optimize::PointKind::kRegular
+                                       : optimize::PointKind::kIntersection);
+    c.adjacent.push_back(adjacent);
+  }
+}
+
+// The floor's loop runs along the wall (y = 1 → 0, answered by the wall's curve), away, and back
+// along part of the same edge (y = 0.52 … 0.68, in the other direction) before it leaves again,
+// as noise leaves a ceiling's loop round a column's head and its shadow. That second pass is
+// answered by nobody: the floor's region got a notch reaching the edge, and the wall's faces along
+// it had none across (before: cracks on both sides there). Dropped, the floor is the whole square.
+TEST(MeshStitchTest, RetraceOfAnAnsweredRunIsDropped) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, run, {1});
+  Append(floor, {{1, 0, 0}, {1, 0.45, 0}}, {});
+  Append(floor, {{0, 0.52, 0}, {0, 0.56, 0}, {0, 0.6, 0}, {0, 0.64, 0}, {0, 0.68, 0}}, {1});
+  Append(floor, {{1, 0.8, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0, 1}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(run.rbegin(), run.rend()), {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
+}
+
+// The wall stands on the floor's far half only (y ≥ 0.5). The floor's loop runs along it there
+// (answered) and on along x = 0 free, but two of its points (y = 0.3, 0.2) came within reach of
+// the wall's plane and were labelled as on it. No wall edge meets them (before: a crack between
+// them); they are the floor's free boundary.
+TEST(MeshStitchTest, UnansweredStubIsFreeBoundary) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 5; --k) run.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, run, {1});
+  Append(floor, {{0, 0.4, 0}}, {});
+  Append(floor, {{0, 0.3, 0}, {0, 0.2, 0}}, {1});
+  Append(floor, {{0, 0.1, 0}, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0.5, 1}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(run.rbegin(), run.rend()), {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_GT(c.boundary_edges, 0u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 0.5, 1e-6);
+}
+
 // A cap (a vertex a millionth of its long edge off it) and the triangle across that edge: the
 // flip leaves two proper triangles over the same quad, the cap's short edges kept.
 TEST(MeshStitchTest, CapIsFlippedAcrossItsLongEdge) {

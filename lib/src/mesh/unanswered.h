@@ -1,0 +1,39 @@
+// Internal to mesh: runs of intersection points that the neighbour's curve does not answer.
+// §2.4 merges each pair of matching runs (shape A's curve along B and B's along A) into one
+// sequence both curves hold, so that the two sides of a shared curve get the same vertices. A run
+// it found no partner for stays as it was, and its mesh edges have no face across (cracks). Two
+// kinds of them can be settled before triangulating, from the curves alone:
+//
+// * Retraces. Where noise folds a loop back over an edge it already ran along (a loop that runs
+//   along a column's head, away round the column's shadow on the ceiling and back along part of
+//   the same arc; or curls round once more along a reducer's rim), the second pass lies on the
+//   first, whose run is answered. It is a zero-width slit or lobe of the region: its points are
+//   dropped, and the loop goes straight from the point before it to the point after.
+// * Stubs. A run of a few points that the neighbour's curve does not run along at all (its loop
+//   is free there, a few centimetres off): the neighbour has no edge to meet, so the run's edges
+//   are the region's free boundary, which is what the points are relabelled as.
+//
+// Longer unanswered runs are left to zipping (repair.h).
+#ifndef PRIMESH_SRC_MESH_UNANSWERED_H_
+#define PRIMESH_SRC_MESH_UNANSWERED_H_
+
+#include <vector>
+
+#include "primesh/optimize/optimize.h"
+
+namespace primesh::mesh::internal {
+
+struct UnansweredStats {
+  size_t retraces = 0;  // runs dropped
+  size_t stubs = 0;     // runs relabelled free
+};
+
+// A run is answered when at least half its points are held, exactly, by the neighbour's curves
+// as points on this shape. A retrace lies within `tolerance` (input units) on average of an
+// answered run of the same shape along the same neighbour; a stub has at most `max_stub` points.
+UnansweredStats SettleUnansweredRuns(std::vector<optimize::Curve>& curves, double tolerance,
+                                     size_t max_stub = 3);
+
+}  // namespace primesh::mesh::internal
+
+#endif  // PRIMESH_SRC_MESH_UNANSWERED_H_
