@@ -396,9 +396,13 @@ size_t SplitPass(TriangleMesh& mesh, std::vector<int>& face_region,
       if (std::all_of(r.begin(), r.end(), [&](int x) { return x == region; })) return;
       const Vector3d& p = mesh.vertices[v];
       const double s = (p - a).dot(ab) / (length * length);
-      // Not at the very ends: a vertex there is a or b's to weld with, or already their
-      // neighbour along the other side (which is why the weld was not made).
-      if (s <= 0.01 || s >= 0.99) return;
+      // Not at the very ends: a vertex there is a or b's to weld with. Unless it is already
+      // their neighbour along the other side's open edge (which is why the weld was not made: a
+      // corner and a curve point a few millimetres from it, both the other region's): then the
+      // split gives that open edge its second face, where leaving it gave a crack.
+      if (!(s > 0.0 && s < 1.0)) return;
+      if (s <= 0.01 && edges.Count(e.a, v) != 1) return;
+      if (s >= 0.99 && edges.Count(v, e.b) != 1) return;
       if ((a + s * ab - p).norm() > reach) return;
       if (edges.Count(v, apex) > 0) return;  // the fan's spoke would be a third face's edge
       on.push_back({s, v});

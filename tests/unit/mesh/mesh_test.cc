@@ -561,6 +561,31 @@ TEST(MeshStitchTest, ThirdFacesOnAnEdgeAreRemovedFromTheRegionThatEndsThere) {
   }
 }
 
+// A wall's open edge a → b along the ceiling, whose side of it has a vertex v 3 mm (0.3 %) from
+// the corner a: a curve point next to the corner that the ceiling placed on its own. The weld of
+// v onto a is refused (both are the ceiling's), and the split of a → b at v was refused too, as
+// too near an end (before: the three edges along the line open, cracks). The split closes the
+// ceiling's open edges a → v and v → b.
+TEST(MeshStitchTest, EdgeIsSplitNearItsEndWhereTheOtherSideHasAnEdgeThere) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0.003, 0, 0}, {0.5, 0, 1}, {0.5, 1, 0}};
+  const int32_t a = 0, b = 1, v = 2, w = 3, c = 4;
+  m.faces = {{a, b, w}, {v, a, c}, {b, v, c}};
+  m.face_primitive = {0, 1, 1};
+  std::vector<int> region = {0, 1, 1};
+  std::vector<std::array<int32_t, 2>> free_edges = {{a, w}, {b, w}, {a, c}, {b, c}};
+  std::sort(free_edges.begin(), free_edges.end());
+  ASSERT_EQ(CheckMesh(m, &free_edges).crack_edges, 3u);
+  const internal::ZipStats zip = internal::ZipCracks(m, region, free_edges, 0.01);
+  EXPECT_EQ(zip.split_edges, 1u);
+  const MeshChecks checks = CheckMesh(m, &free_edges);
+  EXPECT_EQ(checks.crack_edges, 0u);
+  EXPECT_TRUE(checks.edge_manifold);
+  EXPECT_TRUE(checks.vertex_manifold);
+  EXPECT_EQ(checks.degenerate_faces, 0u);
+  EXPECT_EQ(m.faces.size(), 4u);
+}
+
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {
   MeshOptions bad;
   bad.min_angle_degrees = 40;
