@@ -222,6 +222,41 @@ void RemoveSpikes(Boundary& b) {
   if (p.size() < 3) p.clear(), free_edge.clear();
 }
 
+// Removes the short excursions of a shared run: where it leaves a point, runs on along the
+// neighbour for a few points and comes back to within `reach` of where it left (noise carried a
+// floor's loop round a column's foot a few centimetres past the silhouette and straight back;
+// ShareRuns gave the column's loop the same points). Each side's region then had a lens there
+// that the other side's did not match (cracks on both sides). Both sides hold the same points in
+// opposite order, so both drop the same ones; a free outline keeps its notches.
+void RemoveFolds(Boundary& b, double reach) {
+  constexpr size_t kMaxExcursion = 8;  // points between the leaving and the returning one
+  std::vector<Vector3d>& p = b.points;
+  std::vector<uint8_t>& free_edge = b.free_edge;
+  for (size_t i = 0; i < p.size() && p.size() > kMaxExcursion + 3;) {
+    const size_t n = p.size();
+    size_t back = 0;  // the furthest return: point i + back
+    for (size_t m = 1; m <= kMaxExcursion + 1; ++m) {
+      if (free_edge[(i + m - 1) % n]) break;
+      if (m >= 2 && (p[(i + m) % n] - p[i]).norm() <= reach) back = m;
+    }
+    if (back == 0) {
+      ++i;
+      continue;
+    }
+    std::vector<Vector3d> points;
+    std::vector<uint8_t> flags;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t ahead = (k + n - i) % n;  // steps from i
+      if (ahead > 0 && ahead < back) continue;
+      points.push_back(p[k]);
+      flags.push_back(ahead == 0 ? 0 : free_edge[k]);
+    }
+    p = std::move(points);
+    free_edge = std::move(flags);
+    i = std::min(i, p.size());  // the excursion may have wrapped past the end
+  }
+}
+
 // One triangulated region before welding.
 struct Piece {
   std::vector<Vector3d> vertices;
@@ -642,6 +677,7 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
     Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance,
                           shared_runs);
     RemoveSpikes(b);
+    RemoveFolds(b, result.chordal_tolerance);
     if (b.points.size() >= 3) boundaries[c.primitive].push_back(std::move(b));
   }
 

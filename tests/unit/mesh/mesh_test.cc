@@ -319,6 +319,31 @@ TEST(MeshStitchTest, FoldedSharedRunLeavesNoSlivers) {
   EXPECT_NEAR(Area(m.mesh, 1), 0.75, 1e-6);
 }
 
+// A shared run that, at y = 0.5, runs back 0.15 along itself 3 mm below the floor (in the wall, off
+// its square; in the floor's chart, on the edge) and returns to 1 mm from where it left, before
+// going on to y = 0: as noise carries a floor's loop round a column's foot past the silhouette
+// and straight back, with ShareRuns giving both sides the same points. Each side's region had a
+// lens there the other's did not match (before: cracks). Dropped, each side is its square again.
+TEST(MeshStitchTest, ShortExcursionOfASharedRunIsDropped) {
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 5; --k) run.push_back({0, k / 10.0, 0});
+  for (double y : {0.55, 0.6, 0.65}) run.push_back({0, y, -0.003});
+  run.push_back({0, 0.499, 0});
+  for (int k = 4; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  const MeshResult m = MeshOf(FloorAndWall(run));
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
+}
+
 // The two sides of the edge sampled apart, as when ShareRuns finds no partner for a run (an
 // outline loop along its neighbour, or corners each side placed on its own): the floor's run
 // has 11 points, the wall's 8, a little off the floor's line. Unzipped, every edge along it is
