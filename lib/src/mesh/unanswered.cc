@@ -119,6 +119,39 @@ UnansweredStats SettleUnansweredRuns(std::vector<optimize::Curve>& curves, doubl
     for (size_t s = 0; s < r.length; ++s) mark[(r.begin + s) % n] = 1;
     ++(best <= tolerance ? stats.retraces : stats.stubs);
   }
+  // Dents: a few free points between two answered runs on the same neighbour, where noise took
+  // the loop a few centimetres off the edge and back (a pipe's loop at a reducer's rim, and the
+  // reducer's, each dented on its own side: a hole in the mesh, crossed by the triangulation).
+  // Dropped, the loop runs straight from one run's end to the next run's start, both on the
+  // neighbour, whose curve holds them too.
+  for (size_t a = 0; a < runs.size(); ++a) {
+    const Run& r = runs[a];
+    size_t b = a + 1;
+    if (b == runs.size() || runs[b].curve != r.curve) {
+      b = a;  // the curve's first run follows its last
+      while (b > 0 && runs[b - 1].curve == r.curve) --b;
+    }
+    const Run& t = runs[b];
+    if (b == a || !r.answered || !t.answered || t.neighbour != r.neighbour) continue;
+    const optimize::Curve& curve = curves[r.curve];
+    const size_t n = curve.points.size();
+    const size_t first = (r.begin + r.length) % n;
+    const size_t gap = (t.begin + n - first) % n;
+    if (gap == 0 || gap > max_stub) continue;
+    // Within `tolerance` of the straight line across (the rest of a loop between the two ends of
+    // one run can be as few points, far off).
+    const Vector3d& from = curve.points[(first + n - 1) % n];
+    const Vector3d& to = curve.points[t.begin];
+    bool dent = true;
+    for (size_t s = 0; s < gap; ++s) {
+      const size_t k = (first + s) % n;
+      dent &= curve.kinds[k] == PointKind::kRegular && !drop[r.curve][k] &&
+              SegmentDistance(curve.points[k], from, to) <= tolerance;
+    }
+    if (!dent) continue;
+    for (size_t s = 0; s < gap; ++s) drop[r.curve][(first + s) % n] = 1;
+    ++stats.dents;
+  }
   for (size_t c = 0; c < curves.size(); ++c) {
     optimize::Curve& curve = curves[c];
     optimize::Curve out{curve.primitive, curve.outer, {}, {}, {}};

@@ -13,6 +13,11 @@
 //   is free there, a few centimetres off): the neighbour has no edge to meet, so the run's edges
 //   are the region's free boundary, which is what the points are relabelled as.
 //
+// * Dents. A gap of a few free points between two answered runs on the same neighbour: noise
+//   took the loop a few centimetres off the edge and back, on each side on its own, which left a
+//   hole. The gap's points (each within the tolerance of the line across) are dropped, so the
+//   loop runs along the neighbour straight across.
+//
 // Longer unanswered runs are left to zipping (repair.h).
 #ifndef PRIMESH_SRC_MESH_UNANSWERED_H_
 #define PRIMESH_SRC_MESH_UNANSWERED_H_
@@ -26,11 +31,13 @@ namespace primesh::mesh::internal {
 struct UnansweredStats {
   size_t retraces = 0;  // runs dropped
   size_t stubs = 0;     // runs relabelled free
+  size_t dents = 0;     // gaps between two answered runs on one neighbour closed
 };
 
 // A run is answered when at least half its points are held, exactly, by the neighbour's curves
 // as points on this shape. A retrace lies within `tolerance` (input units) on average of an
-// answered run of the same shape along the same neighbour; a stub has at most `max_stub` points.
+// answered run of the same shape along the same neighbour; a stub, and a dent, has at most
+// `max_stub` points.
 UnansweredStats SettleUnansweredRuns(std::vector<optimize::Curve>& curves, double tolerance,
                                      size_t max_stub = 3);
 

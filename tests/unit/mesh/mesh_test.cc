@@ -445,6 +445,52 @@ TEST(MeshStitchTest, RetraceOfAnAnsweredRunIsDropped) {
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
 }
 
+// Both sides' loops leave their shared edge between y = 0.6 and 0.4, each a few millimetres into
+// its own square and back (the floor's by two points, the wall's by one), as noise leaves a pipe's
+// loop and a reducer's at their rim: a hole in the mesh there, which the triangulation of a curved
+// shape may cross. Dropped, both loops run straight from y = 0.6 to 0.4 and the edge is closed.
+TEST(MeshStitchTest, DentsBetweenTwoAnsweredRunsAreClosed) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> upper, lower;
+  for (int k = 10; k >= 6; --k) upper.push_back({0, k / 10.0, 0});
+  for (int k = 4; k >= 0; --k) lower.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, upper, {1});
+  Append(floor, {{0.005, 0.55, 0}, {0.005, 0.45, 0}}, {});
+  Append(floor, lower, {1});
+  Append(floor, {{1, 0, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0, 1}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(lower.rbegin(), lower.rend()), {0});
+  Append(wall, {{0, 0.5, 0.006}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(upper.rbegin(), upper.rend()), {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  // No open edge along the shared one (the dents' edges lie within 6 mm of it).
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& f : m.mesh.faces) {
+    for (int i = 0; i < 3; ++i) {
+      ++uses[{std::min(f[i], f[(i + 1) % 3]), std::max(f[i], f[(i + 1) % 3])}];
+    }
+  }
+  for (const auto& [e, count] : uses) {
+    if (count != 1) continue;
+    const Eigen::Vector3d mid = 0.5 * (m.mesh.vertices[e.first] + m.mesh.vertices[e.second]);
+    EXPECT_GT(std::hypot(mid.x(), mid.z()), 0.01) << "open edge at " << mid.transpose();
+  }
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
+}
+
 // The wall stands on the floor's far half only (y ≥ 0.5). The floor's loop runs along it there
 // (answered) and on along x = 0 free, but two of its points (y = 0.3, 0.2) came within reach of
 // the wall's plane and were labelled as on it. No wall edge meets them (before: a crack between
