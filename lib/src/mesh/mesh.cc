@@ -681,6 +681,8 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
     if (b.points.size() >= 3) boundaries[c.primitive].push_back(std::move(b));
   }
 
+  // As resampled, before untangling: the curves an open edge must lie on to be free boundary.
+  const std::vector<std::vector<Boundary>> resampled = boundaries;
   std::unordered_map<Vector3d, int32_t, PositionHash, PositionEqual> weld;
   std::vector<int> face_region;
   int region_id = 0;
@@ -757,6 +759,27 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
   // Zipping can close a flap in turn.
   result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
   result.non_manifold_removed = internal::RemoveNonManifoldFaces(result.mesh, face_region);
+  // Open edges along a curve with nothing alongside to stitch them to are the free boundary; an
+  // open edge off the curves as resampled (a hole the triangulation or the untangling left)
+  // stays a crack. Without zipping nothing is stitched, so nothing is told apart either.
+  const std::vector<std::array<int32_t, 3>> unmatched =
+      options.zip_tolerance_fraction > 0
+          ? internal::UnmatchedOpenEdges(result.mesh, face_region, free_edges,
+                                         options.zip_tolerance_fraction * diagonal)
+          : std::vector<std::array<int32_t, 3>>{};
+  for (const auto& [a, b, face] : unmatched) {
+    const int shape = result.mesh.face_primitive[face];
+    const Vector3d mid = 0.5 * (result.mesh.vertices[a] + result.mesh.vertices[b]);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Boundary& bd : resampled[shape]) {
+      for (size_t k = 0; k < bd.points.size(); ++k) {
+        nearest = std::min(
+            nearest, SegmentDistance(mid, bd.points[k], bd.points[(k + 1) % bd.points.size()]));
+      }
+    }
+    if (nearest <= result.chordal_tolerance) free_edges.push_back({a, b});
+  }
+  std::sort(free_edges.begin(), free_edges.end());
   internal::CompactVertices(result.mesh, free_edges);
   internal::Orient(result.mesh, face_region, viewpoint);
   result.checks = CheckMesh(result.mesh, &free_edges);

@@ -456,6 +456,54 @@ ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
   return stats;
 }
 
+std::vector<std::array<int32_t, 3>> UnmatchedOpenEdges(
+    const TriangleMesh& mesh, const std::vector<int>& face_region,
+    const std::vector<std::array<int32_t, 2>>& free_edges, double tolerance) {
+  const EdgeIndex index(mesh.faces);
+  std::vector<OpenEdge> open;  // every one-face edge, free or not
+  for (const auto& [lo, hi] : index.SortedEdges()) {
+    const std::vector<EdgeUse>& uses = index.Uses(lo, hi);
+    if (uses.size() == 1) open.push_back({lo, hi, uses[0].face});
+  }
+  auto is_free = [&](const OpenEdge& e) {
+    return std::binary_search(free_edges.begin(), free_edges.end(),
+                              std::array<int32_t, 2>{e.a, e.b});
+  };
+  std::vector<std::array<int32_t, 3>> added;
+  // Open edges not free are few after zipping, so each is compared with every open edge.
+  for (const OpenEdge& e : open) {
+    if (is_free(e)) continue;
+    const Vector3d& a = mesh.vertices[e.a];
+    const Vector3d ab = mesh.vertices[e.b] - a;
+    const double length = ab.norm();
+    if (!(length > 0.0)) continue;
+    const Vector3d u = ab / length;
+    bool matched = false;
+    for (const OpenEdge& f : open) {
+      if (face_region[f.face] == face_region[e.face]) continue;
+      const Vector3d& p = mesh.vertices[f.a];
+      const Vector3d& q = mesh.vertices[f.b];
+      const Vector3d pq = q - p;
+      // Alongside: within 30° of e's direction, overlapping it along e, and within `tolerance`.
+      if (std::abs(pq.dot(u)) < 0.87 * pq.norm()) continue;
+      const double s0 = (p - a).dot(u), s1 = (q - a).dot(u);
+      if (std::max(s0, s1) <= 0.0 || std::min(s0, s1) >= length) continue;
+      const double mid =
+          std::clamp(0.5 * (std::max(0.0, std::min(s0, s1)) + std::min(length, std::max(s0, s1))),
+                     0.0, length);
+      // The point of f at e's parameter `mid`, and its distance from e's line.
+      const double t = std::abs(s1 - s0) > 0.0 ? (mid - s0) / (s1 - s0) : 0.0;
+      const Vector3d x = p + std::clamp(t, 0.0, 1.0) * pq;
+      if ((x - a - (x - a).dot(u) * u).norm() <= tolerance) {
+        matched = true;
+        break;
+      }
+    }
+    if (!matched) added.push_back({e.a, e.b, e.face});
+  }
+  return added;
+}
+
 size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region) {
   const EdgeIndex index(mesh.faces);
   std::unordered_map<int, size_t> region_size;

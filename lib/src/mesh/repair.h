@@ -64,6 +64,16 @@ ZipStats ZipCracks(TriangleMesh& mesh, std::vector<int>& face_region,
 // with fewer faces loses its faces there. Returns the number of faces removed.
 size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region);
 
+// The open edges (one face, not on `free_edges`; (lo, hi, face)) with no open edge of another
+// region alongside: none within 30° of its direction, overlapping it, within `tolerance` (input
+// units) of its line. On a curve, such an edge is one that its points' labels put on a neighbour
+// (they lie on both shapes) where the neighbour's surface does not reach: the ground's run along a
+// facade straight across a door, where the facade's loop turns up the jambs, or past the facade's
+// end. Nothing is there to stitch it to (the caller tells which lie on a curve).
+std::vector<std::array<int32_t, 3>> UnmatchedOpenEdges(
+    const TriangleMesh& mesh, const std::vector<int>& face_region,
+    const std::vector<std::array<int32_t, 2>>& free_edges, double tolerance);
+
 // Drops the vertices no face uses (welded or zipped away) and renumbers the faces and
 // `free_edges` (sorted (lo, hi) pairs, kept sorted).
 void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges);

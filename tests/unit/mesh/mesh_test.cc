@@ -491,6 +491,39 @@ TEST(MeshStitchTest, DentsBetweenTwoAnsweredRunsAreClosed) {
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
 }
 
+// A wall with a door (y from 0.3 to 0.6, 0.5 high) standing on the floor: the floor's run along
+// the wall goes straight across the doorway, its points there on both planes (so labelled on the
+// wall), while the wall's loop turns up the jambs. The floor's edges across the door have no wall
+// edge alongside (before: 3 cracks); they are its free boundary. Both regions are whole.
+TEST(MeshStitchTest, RunAcrossANeighboursDoorIsFreeBoundary) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> run, left, right;
+  for (int k = 10; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  for (int k = 0; k <= 3; ++k) left.push_back({0, k / 10.0, 0});
+  for (int k = 6; k <= 10; ++k) right.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, run, {1});
+  Append(floor, {{1, 0, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0, 1}}, {});
+  Append(wall, left, {0});
+  Append(wall, {{0, 0.3, 0.5}, {0, 0.6, 0.5}}, {});
+  Append(wall, right, {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_GE(c.boundary_edges, 3u + 3u) << "the door's sill and its jambs and lintel";
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0 - 0.15, 1e-6);
+}
+
 // The wall stands on the floor's far half only (y ≥ 0.5). The floor's loop runs along it there
 // (answered) and on along x = 0 free, but two of its points (y = 0.3, 0.2) came within reach of
 // the wall's plane and were labelled as on it. No wall edge meets them (before: a crack between
