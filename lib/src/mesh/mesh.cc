@@ -15,6 +15,7 @@
 #include "primesh/core/absl_compat.h"
 #include "repair.h"
 #include "triangulate.h"
+#include "unanswered.h"
 #include "untangle.h"
 
 namespace primesh::mesh {
@@ -219,6 +220,41 @@ void RemoveSpikes(Boundary& b) {
     }
   }
   if (p.size() < 3) p.clear(), free_edge.clear();
+}
+
+// Removes the short excursions of a shared run: where it leaves a point, runs on along the
+// neighbour for a few points and comes back to within `reach` of where it left (noise carried a
+// floor's loop round a column's foot a few centimetres past the silhouette and straight back;
+// ShareRuns gave the column's loop the same points). Each side's region then had a lens there
+// that the other side's did not match (cracks on both sides). Both sides hold the same points in
+// opposite order, so both drop the same ones; a free outline keeps its notches.
+void RemoveFolds(Boundary& b, double reach) {
+  constexpr size_t kMaxExcursion = 8;  // points between the leaving and the returning one
+  std::vector<Vector3d>& p = b.points;
+  std::vector<uint8_t>& free_edge = b.free_edge;
+  for (size_t i = 0; i < p.size() && p.size() > kMaxExcursion + 3;) {
+    const size_t n = p.size();
+    size_t back = 0;  // the furthest return: point i + back
+    for (size_t m = 1; m <= kMaxExcursion + 1; ++m) {
+      if (free_edge[(i + m - 1) % n]) break;
+      if (m >= 2 && (p[(i + m) % n] - p[i]).norm() <= reach) back = m;
+    }
+    if (back == 0) {
+      ++i;
+      continue;
+    }
+    std::vector<Vector3d> points;
+    std::vector<uint8_t> flags;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t ahead = (k + n - i) % n;  // steps from i
+      if (ahead > 0 && ahead < back) continue;
+      points.push_back(p[k]);
+      flags.push_back(ahead == 0 ? 0 : free_edge[k]);
+    }
+    p = std::move(points);
+    free_edge = std::move(flags);
+    i = std::min(i, p.size());  // the excursion may have wrapped past the end
+  }
 }
 
 // One triangulated region before welding.
@@ -629,16 +665,24 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
                                 result.chordal_tolerance);
   }
 
+  // Retraces and stubs among the runs no neighbour answers settled first (see unanswered.h);
+  // the zip tolerance is the distance within which two open edges count as one.
+  std::vector<optimize::Curve> settled = curves.curves;
+  internal::SettleUnansweredRuns(settled, options.zip_tolerance_fraction * diagonal);
+
   // Boundaries, and the free edges among them (by exact position, welded below).
   std::vector<std::vector<Boundary>> boundaries(shapes);
   SharedRuns shared_runs;
-  for (const optimize::Curve& c : curves.curves) {
+  for (const optimize::Curve& c : settled) {
     Boundary b = Resample(c, edge_length, options.curve_simplify_factor * result.chordal_tolerance,
                           shared_runs);
     RemoveSpikes(b);
+    RemoveFolds(b, result.chordal_tolerance);
     if (b.points.size() >= 3) boundaries[c.primitive].push_back(std::move(b));
   }
 
+  // As resampled, before untangling: the curves an open edge must lie on to be free boundary.
+  const std::vector<std::vector<Boundary>> resampled = boundaries;
   std::unordered_map<Vector3d, int32_t, PositionHash, PositionEqual> weld;
   std::vector<int> face_region;
   int region_id = 0;
@@ -715,6 +759,27 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
   // Zipping can close a flap in turn.
   result.removed_faces += internal::RemoveDoubledFaces(result.mesh, face_region);
   result.non_manifold_removed = internal::RemoveNonManifoldFaces(result.mesh, face_region);
+  // Open edges along a curve with nothing alongside to stitch them to are the free boundary; an
+  // open edge off the curves as resampled (a hole the triangulation or the untangling left)
+  // stays a crack. Without zipping nothing is stitched, so nothing is told apart either.
+  const std::vector<std::array<int32_t, 3>> unmatched =
+      options.zip_tolerance_fraction > 0
+          ? internal::UnmatchedOpenEdges(result.mesh, face_region, free_edges,
+                                         options.zip_tolerance_fraction * diagonal)
+          : std::vector<std::array<int32_t, 3>>{};
+  for (const auto& [a, b, face] : unmatched) {
+    const int shape = result.mesh.face_primitive[face];
+    const Vector3d mid = 0.5 * (result.mesh.vertices[a] + result.mesh.vertices[b]);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Boundary& bd : resampled[shape]) {
+      for (size_t k = 0; k < bd.points.size(); ++k) {
+        nearest = std::min(
+            nearest, SegmentDistance(mid, bd.points[k], bd.points[(k + 1) % bd.points.size()]));
+      }
+    }
+    if (nearest <= result.chordal_tolerance) free_edges.push_back({a, b});
+  }
+  std::sort(free_edges.begin(), free_edges.end());
   internal::CompactVertices(result.mesh, free_edges);
   internal::Orient(result.mesh, face_region, viewpoint);
   result.checks = CheckMesh(result.mesh, &free_edges);

@@ -319,6 +319,31 @@ TEST(MeshStitchTest, FoldedSharedRunLeavesNoSlivers) {
   EXPECT_NEAR(Area(m.mesh, 1), 0.75, 1e-6);
 }
 
+// A shared run that, at y = 0.5, runs back 0.15 along itself 3 mm below the floor (in the wall, off
+// its square; in the floor's chart, on the edge) and returns to 1 mm from where it left, before
+// going on to y = 0: as noise carries a floor's loop round a column's foot past the silhouette
+// and straight back, with ShareRuns giving both sides the same points. Each side's region had a
+// lens there the other's did not match (before: cracks). Dropped, each side is its square again.
+TEST(MeshStitchTest, ShortExcursionOfASharedRunIsDropped) {
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 5; --k) run.push_back({0, k / 10.0, 0});
+  for (double y : {0.55, 0.6, 0.65}) run.push_back({0, y, -0.003});
+  run.push_back({0, 0.499, 0});
+  for (int k = 4; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  const MeshResult m = MeshOf(FloorAndWall(run));
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
+}
+
 // The two sides of the edge sampled apart, as when ShareRuns finds no partner for a run (an
 // outline loop along its neighbour, or corners each side placed on its own): the floor's run
 // has 11 points, the wall's 8, a little off the floor's line. Unzipped, every edge along it is
@@ -373,6 +398,161 @@ TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
   EXPECT_GE(along, 10u);
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
+}
+
+// Appends points of one kind, on the given neighbours, to a curve.
+void Append(optimize::Curve& c, const std::vector<Eigen::Vector3d>& points,
+            std::vector<int> adjacent) {
+  for (const Eigen::Vector3d& p : points) {
+    c.points.push_back(p);
+    c.kinds.push_back(adjacent.empty() ? optimize::PointKind::kRegular
+                                       : optimize::PointKind::kIntersection);
+    c.adjacent.push_back(adjacent);
+  }
+}
+
+// The floor's loop runs along the wall (y = 1 → 0, answered by the wall's curve), away, and back
+// along part of the same edge (y = 0.52 … 0.68, in the other direction) before it leaves again,
+// as noise leaves a ceiling's loop round a column's head and its shadow. That second pass is
+// answered by nobody: the floor's region got a notch reaching the edge, and the wall's faces along
+// it had none across (before: cracks on both sides there). Dropped, the floor is the whole square.
+TEST(MeshStitchTest, RetraceOfAnAnsweredRunIsDropped) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, run, {1});
+  Append(floor, {{1, 0, 0}, {1, 0.45, 0}}, {});
+  Append(floor, {{0, 0.52, 0}, {0, 0.56, 0}, {0, 0.6, 0}, {0, 0.64, 0}, {0, 0.68, 0}}, {1});
+  Append(floor, {{1, 0.8, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0, 1}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(run.rbegin(), run.rend()), {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
+}
+
+// Both sides' loops leave their shared edge between y = 0.6 and 0.4, each a few millimetres into
+// its own square and back (the floor's by two points, the wall's by one), as noise leaves a pipe's
+// loop and a reducer's at their rim: a hole in the mesh there, which the triangulation of a curved
+// shape may cross. Dropped, both loops run straight from y = 0.6 to 0.4 and the edge is closed.
+TEST(MeshStitchTest, DentsBetweenTwoAnsweredRunsAreClosed) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> upper, lower;
+  for (int k = 10; k >= 6; --k) upper.push_back({0, k / 10.0, 0});
+  for (int k = 4; k >= 0; --k) lower.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, upper, {1});
+  Append(floor, {{0.005, 0.55, 0}, {0.005, 0.45, 0}}, {});
+  Append(floor, lower, {1});
+  Append(floor, {{1, 0, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0, 1}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(lower.rbegin(), lower.rend()), {0});
+  Append(wall, {{0, 0.5, 0.006}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(upper.rbegin(), upper.rend()), {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+  // No open edge along the shared one (the dents' edges lie within 6 mm of it).
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& f : m.mesh.faces) {
+    for (int i = 0; i < 3; ++i) {
+      ++uses[{std::min(f[i], f[(i + 1) % 3]), std::max(f[i], f[(i + 1) % 3])}];
+    }
+  }
+  for (const auto& [e, count] : uses) {
+    if (count != 1) continue;
+    const Eigen::Vector3d mid = 0.5 * (m.mesh.vertices[e.first] + m.mesh.vertices[e.second]);
+    EXPECT_GT(std::hypot(mid.x(), mid.z()), 0.01) << "open edge at " << mid.transpose();
+  }
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
+}
+
+// A wall with a door (y from 0.3 to 0.6, 0.5 high) standing on the floor: the floor's run along
+// the wall goes straight across the doorway, its points there on both planes (so labelled on the
+// wall), while the wall's loop turns up the jambs. The floor's edges across the door have no wall
+// edge alongside (before: 3 cracks); they are its free boundary. Both regions are whole.
+TEST(MeshStitchTest, RunAcrossANeighboursDoorIsFreeBoundary) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> run, left, right;
+  for (int k = 10; k >= 0; --k) run.push_back({0, k / 10.0, 0});
+  for (int k = 0; k <= 3; ++k) left.push_back({0, k / 10.0, 0});
+  for (int k = 6; k <= 10; ++k) right.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, run, {1});
+  Append(floor, {{1, 0, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0, 1}}, {});
+  Append(wall, left, {0});
+  Append(wall, {{0, 0.3, 0.5}, {0, 0.6, 0.5}}, {});
+  Append(wall, right, {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_GE(c.boundary_edges, 3u + 3u) << "the door's sill and its jambs and lintel";
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 1.0 - 0.15, 1e-6);
+}
+
+// The wall stands on the floor's far half only (y ≥ 0.5). The floor's loop runs along it there
+// (answered) and on along x = 0 free, but two of its points (y = 0.3, 0.2) came within reach of
+// the wall's plane and were labelled as on it. No wall edge meets them (before: a crack between
+// them); they are the floor's free boundary.
+TEST(MeshStitchTest, UnansweredStubIsFreeBoundary) {
+  TwoPlanes t;
+  t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
+  t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
+  std::vector<Eigen::Vector3d> run;
+  for (int k = 10; k >= 5; --k) run.push_back({0, k / 10.0, 0});
+  optimize::Curve floor{.primitive = 0, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(floor, run, {1});
+  Append(floor, {{0, 0.4, 0}}, {});
+  Append(floor, {{0, 0.3, 0}, {0, 0.2, 0}}, {1});
+  Append(floor, {{0, 0.1, 0}, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {});
+  optimize::Curve wall{.primitive = 1, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
+  Append(wall, {{0, 1, 1}, {0, 0.5, 1}}, {});
+  Append(wall, std::vector<Eigen::Vector3d>(run.rbegin(), run.rend()), {0});
+  t.curves.curves = {floor, wall};
+  const MeshResult m = MeshOf(t);
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_GT(c.boundary_edges, 0u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
+  EXPECT_NEAR(Area(m.mesh, 1), 0.5, 1e-6);
 }
 
 // A cap (a vertex a millionth of its long edge off it) and the triangle across that edge: the
@@ -483,6 +663,31 @@ TEST(MeshStitchTest, ThirdFacesOnAnEdgeAreRemovedFromTheRegionThatEndsThere) {
     for (int32_t v : m.faces[f]) on_line += m.vertices[v].z() == 0.0;
     EXPECT_LT(on_line, 2);
   }
+}
+
+// A wall's open edge a → b along the ceiling, whose side of it has a vertex v 3 mm (0.3 %) from
+// the corner a: a curve point next to the corner that the ceiling placed on its own. The weld of
+// v onto a is refused (both are the ceiling's), and the split of a → b at v was refused too, as
+// too near an end (before: the three edges along the line open, cracks). The split closes the
+// ceiling's open edges a → v and v → b.
+TEST(MeshStitchTest, EdgeIsSplitNearItsEndWhereTheOtherSideHasAnEdgeThere) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0.003, 0, 0}, {0.5, 0, 1}, {0.5, 1, 0}};
+  const int32_t a = 0, b = 1, v = 2, w = 3, c = 4;
+  m.faces = {{a, b, w}, {v, a, c}, {b, v, c}};
+  m.face_primitive = {0, 1, 1};
+  std::vector<int> region = {0, 1, 1};
+  std::vector<std::array<int32_t, 2>> free_edges = {{a, w}, {b, w}, {a, c}, {b, c}};
+  std::sort(free_edges.begin(), free_edges.end());
+  ASSERT_EQ(CheckMesh(m, &free_edges).crack_edges, 3u);
+  const internal::ZipStats zip = internal::ZipCracks(m, region, free_edges, 0.01);
+  EXPECT_EQ(zip.split_edges, 1u);
+  const MeshChecks checks = CheckMesh(m, &free_edges);
+  EXPECT_EQ(checks.crack_edges, 0u);
+  EXPECT_TRUE(checks.edge_manifold);
+  EXPECT_TRUE(checks.vertex_manifold);
+  EXPECT_EQ(checks.degenerate_faces, 0u);
+  EXPECT_EQ(m.faces.size(), 4u);
 }
 
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {
