@@ -269,6 +269,20 @@ double Area(const TriangleMesh& m, int primitive) {
   return area;
 }
 
+// Two regions stitched into one clean piece: no crack, manifold, no degenerate or crossing
+// triangle, one orientation.
+void ExpectOneCleanPiece(const MeshResult& m) {
+  const MeshChecks& c = m.checks;
+  EXPECT_EQ(m.regions, 2u);
+  EXPECT_EQ(c.crack_edges, 0u);
+  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
+  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  EXPECT_EQ(c.components, 1u);
+}
+
 // Every other point of the shared run lies off the edge, outside both squares (x < 0 and
 // z < 0), as noise leaves a merged run: in each side's chart it bulges out of the region, so
 // each side's triangulation keeps the triangle between it and its two neighbours, and the weld
@@ -282,15 +296,7 @@ TEST(MeshStitchTest, ZigZagSharedCurveLeavesNoDoubledFlaps) {
     run.push_back({-off, y, -off});
   }
   const MeshResult m = MeshOf(FloorAndWall(run));
-  const MeshChecks& c = m.checks;
-  EXPECT_EQ(m.regions, 2u);
-  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges << " non-manifold edges";
-  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
-  EXPECT_EQ(c.crack_edges, 0u);
-  EXPECT_EQ(c.degenerate_faces, 0u);
-  EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
-  EXPECT_EQ(c.components, 1u);
+  ExpectOneCleanPiece(m);
   // Each side still covers its square, give or take the bulges of its curve (9 triangles of
   // base 1/9 and height 0.05·√2: 0.035).
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 0.04);
@@ -331,15 +337,7 @@ TEST(MeshStitchTest, ShortExcursionOfASharedRunIsDropped) {
   run.push_back({0, 0.499, 0});
   for (int k = 4; k >= 0; --k) run.push_back({0, k / 10.0, 0});
   const MeshResult m = MeshOf(FloorAndWall(run));
-  const MeshChecks& c = m.checks;
-  EXPECT_EQ(m.regions, 2u);
-  EXPECT_EQ(c.crack_edges, 0u);
-  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
-  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
-  EXPECT_EQ(c.degenerate_faces, 0u);
-  EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
-  EXPECT_EQ(c.components, 1u);
+  ExpectOneCleanPiece(m);
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-3);
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-3);
 }
@@ -432,15 +430,7 @@ TEST(MeshStitchTest, RetraceOfAnAnsweredRunIsDropped) {
   Append(wall, std::vector<Eigen::Vector3d>(run.rbegin(), run.rend()), {0});
   t.curves.curves = {floor, wall};
   const MeshResult m = MeshOf(t);
-  const MeshChecks& c = m.checks;
-  EXPECT_EQ(m.regions, 2u);
-  EXPECT_EQ(c.crack_edges, 0u);
-  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
-  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
-  EXPECT_EQ(c.degenerate_faces, 0u);
-  EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
-  EXPECT_EQ(c.components, 1u);
+  ExpectOneCleanPiece(m);
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
   EXPECT_NEAR(Area(m.mesh, 1), 1.0, 1e-6);
 }
