@@ -62,13 +62,13 @@ constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 // a box holds four faces, a sphere round one all six. The margin: at 2 % noise a cone over two
 // faces of a box fits them exactly as well as the two planes (squared sums within 2 %), while the
 // planes over real curved shapes of the unit scenes sum 1.5–2.7 times the shape's.
-// The scanner's near field (Detector::InSensorNearField): within this fraction of the scene's
-// diagonal of the sensor.
-constexpr double kNearFieldFraction = 0.05;
 constexpr int kEdgePlanes = 6;
 constexpr double kEdgePlanesRatio = 0.8;
 constexpr double kEdgePlanesFitMargin = 1.25;
 constexpr int kEdgePlaneTrials = 24;
+// The scanner's near field (Detector::InSensorNearField): within this fraction of the scene's
+// diagonal of the sensor.
+constexpr double kNearFieldFraction = 0.05;
 // A shape gives way to a more complex one fitted inside its support (Detector::ComplexContender)
 // when that one's connected support is kComplexGain times larger. Per more complex type,
 // kComplexTrials minimal sets, each drawn within kComplexWindow support points (in Morton order) of
