@@ -1,7 +1,7 @@
 // Internal to mesh: runs of intersection points that the neighbour's curve does not answer.
 // §2.4 merges each pair of matching runs (shape A's curve along B and B's along A) into one
 // sequence both curves hold, so that the two sides of a shared curve get the same vertices. A run
-// it found no partner for stays as it was, and its mesh edges have no face across (cracks). Two
+// it found no partner for stays as it was, and its mesh edges have no face across (cracks). Three
 // kinds of them can be settled before triangulating, from the curves alone:
 //
 // * Retraces. Where noise folds a loop back over an edge it already ran along (a loop that runs
@@ -12,7 +12,6 @@
 // * Stubs. A run of a few points that the neighbour's curve does not run along at all (its loop
 //   is free there, a few centimetres off): the neighbour has no edge to meet, so the run's edges
 //   are the region's free boundary, which is what the points are relabelled as.
-//
 // * Dents. A gap of a few free points between two answered runs on the same neighbour: noise
 //   took the loop a few centimetres off the edge and back, on each side on its own, which left a
 //   hole. The gap's points (each within the tolerance of the line across) are dropped, so the
