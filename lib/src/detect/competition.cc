@@ -113,15 +113,12 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
   return std::nullopt;
 }
 
-bool ExplainedByPlanes(const Shape& shape, std::span<const uint32_t> support,
-                       const WorkingSet& points, int max_planes, double ratio, double fit_margin,
-                       int trials, uint64_t seed) {
-  if (support.empty()) return false;
-  double planes_squared = 0.0, shape_squared = 0.0;
+std::vector<Plane> ExplainingPlanes(const Shape& shape, std::span<const uint32_t> support,
+                                    const WorkingSet& points, const PlanesTest& test,
+                                    uint64_t seed) {
   std::vector<uint32_t> rest(support.begin(), support.end());
-  const double needed = ratio * static_cast<double>(support.size());
+  const double needed = test.ratio * static_cast<double>(support.size());
   RandomStream rng(seed, "detect.planes");
-  size_t explained = 0;
   auto supported_by = [&](const Plane& plane) {
     std::vector<uint32_t> in;
     for (uint32_t i : rest) {
@@ -129,40 +126,75 @@ bool ExplainedByPlanes(const Shape& shape, std::span<const uint32_t> support,
     }
     return in;
   };
-  for (int k = 0; k < max_planes && !rest.empty(); ++k) {
+  // A plane's score as in the search: a bevel across an edge supports as many points as a face,
+  // but runs through them at an angle.
+  auto score = [&](const Plane& plane, const std::vector<uint32_t>& in) {
+    double sum = 0.0;
+    for (uint32_t j : in) sum += points.SupportWeight(plane, j);
+    return sum;
+  };
+  std::vector<Plane> planes;
+  std::vector<uint32_t> explained;
+  while (static_cast<int>(planes.size()) < test.max_planes && !rest.empty() &&
+         static_cast<double>(explained.size()) < needed) {
     std::vector<uint32_t> best;
-    for (int t = 0; t < trials; ++t) {
+    double best_score = 0.0;
+    for (int t = 0; t < test.trials; ++t) {
       const uint32_t i = rest[rng.UniformIndex(rest.size())];
       const Eigen::Vector3d& n = points.normal[i];
-      std::vector<uint32_t> in = supported_by(Plane{n, -n.dot(points.position[i])});
+      Plane plane{n, -n.dot(points.position[i])};
+      std::vector<uint32_t> in = supported_by(plane);
       // One least-squares step: a single point's normal is as noisy as the data.
       std::vector<Eigen::Vector3d> p;
       for (uint32_t j : in) p.push_back(points.position[j]);
       if (std::optional<Plane> refit = PcaPlane(p)) {
         std::vector<uint32_t> refit_in = supported_by(*refit);
-        if (refit_in.size() > in.size()) in = std::move(refit_in);
+        if (score(*refit, refit_in) > score(plane, in)) {
+          in = std::move(refit_in);
+          plane = *refit;
+        }
       }
-      if (in.size() > best.size()) best = std::move(in);
+      if (const double sc = score(plane, in); sc > best_score) {
+        best_score = sc;
+        best = std::move(in);
+      }
     }
     if (best.empty()) break;
     std::vector<Eigen::Vector3d> p;
     for (uint32_t j : best) p.push_back(points.position[j]);
     const std::optional<Plane> plane = PcaPlane(p);
     if (!plane) break;
-    for (const Eigen::Vector3d& x : p) {
-      const double dp = Distance(*plane, x), ds = Distance(shape, x);
-      planes_squared += dp * dp;
-      shape_squared += ds * ds;
-    }
-    explained += best.size();
-    if (static_cast<double>(explained) >= needed)
-      return planes_squared <= fit_margin * shape_squared;
+    planes.push_back(*plane);
+    explained.insert(explained.end(), best.begin(), best.end());
     std::vector<uint32_t> left;
     std::set_difference(rest.begin(), rest.end(), best.begin(), best.end(),
                         std::back_inserter(left));
     rest = std::move(left);
   }
-  return false;
+  if (static_cast<double>(explained.size()) < needed) return {};
+  // Each point against its nearest plane: a blurred edge's points are the nearer face's, whichever
+  // plane took them first.
+  double planes_squared = 0.0, shape_squared = 0.0;
+  double planes_sine = 0.0, shape_sine = 0.0;  // squared sines of the normals' angles
+  for (uint32_t j : explained) {
+    const Eigen::Vector3d& x = points.position[j];
+    const Plane* nearest = &planes[0];
+    for (const Plane& plane : planes) {
+      if (Distance(plane, x) < Distance(*nearest, x)) nearest = &plane;
+    }
+    const double dp = Distance(*nearest, x), ds = Distance(shape, x);
+    planes_squared += dp * dp;
+    shape_squared += ds * ds;
+    const double cp = points.normal[j].dot(nearest->normal);
+    const double cs = points.normal[j].dot(NormalAt(shape, x));
+    planes_sine += 1.0 - cp * cp;
+    shape_sine += 1.0 - cs * cs;
+  }
+  if (planes_squared > test.fit_margin * shape_squared ||
+      planes_sine > test.normal_margin * shape_sine) {
+    return {};
+  }
+  return planes;
 }
 
 }  // namespace primesh::detect::internal

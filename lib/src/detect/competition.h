@@ -26,19 +26,36 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
                                   const WorkingSet& points, double ratio,
                                   const bool (&enabled)[kShapeTypeCount]);
 
-// True when at most `max_planes` planes together support at least `ratio` of the working-set
-// points `support` of the curved `shape`, and fit the points they support about as closely as the
-// shape does: their squared distances sum to at most `fit_margin` times the shape's (each plane
-// found by sampling: a point's own tangent plane, refitted by least squares on the points it
-// supports, the best of `trials`; then the next on the rest). At high noise a curved shape laid
-// over sharp edges — a cylinder round a box or a plate's edge, a cone over two faces, a sphere in a
-// corner — holds the blurred bands of several faces and outscores each face's own plane; such a
-// shape is the faces, not a surface of its own, and fits them no better than they do. A real
-// curved surface is not explained: a plane covers only the arc whose sagitta stays inside its ±3σ
-// band, and fits it worse than the surface does. Deterministic for the same `seed`.
-bool ExplainedByPlanes(const Shape& shape, std::span<const uint32_t> support,
-                       const WorkingSet& points, int max_planes, double ratio, double fit_margin,
-                       int trials, uint64_t seed);
+// The bounds of ExplainingPlanes; efficient_ransac.cc says why its values.
+struct PlanesTest {
+  int max_planes = 6;
+  // The share of the curved shape's support the planes must support.
+  double ratio = 0.8;
+  // Over the points the planes support, their squared distances may sum to this many times the
+  // shape's …
+  double fit_margin = 1.25;
+  // … and the squared sines of the angles between point normal and surface normal to this many
+  // times the shape's.
+  double normal_margin = 4.0;
+  // Sampled tangent planes per plane.
+  int trials = 24;
+};
+
+// The planes, best first, that explain the working-set points `support` of the curved `shape`,
+// or none: at most `test.max_planes` planes that together support at least `test.ratio` of the
+// points and fit them about as closely as the shape does, in position and in normal, each point
+// judged against its nearest plane (each plane found by sampling: a point's own tangent plane,
+// refitted by least squares on the points it supports, the best of `test.trials`; then the next
+// on the rest). At high noise a curved shape laid over sharp edges — a cylinder round a box or a
+// plate's edge, a cone over two faces, a sphere in a corner — holds the blurred bands of several
+// faces and outscores each face's own plane; such a shape is the faces, not a surface of its own:
+// it fits their points no better than they do, and their normals, which stay with each face,
+// worse. A real curved surface is not explained: at a radius of a few σ a ring of planes may fit
+// its points as closely, but its normals turn with the surface, several times further from each
+// plane's than from the surface's. Deterministic for the same `seed`.
+std::vector<Plane> ExplainingPlanes(const Shape& shape, std::span<const uint32_t> support,
+                                    const WorkingSet& points, const PlanesTest& test,
+                                    uint64_t seed);
 
 }  // namespace primesh::detect::internal
 

@@ -57,15 +57,16 @@ constexpr double kBiasFloor = 0.5;
 constexpr double kMaxNormalDeviation = 50.0 * std::numbers::pi / 180.0;
 constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 
-// A curved shape is rejected at extraction when this many planes support this fraction of its
-// points and fit them about as closely (internal::ExplainedByPlanes): a cylinder wrapped round
-// a box holds four faces, a sphere round one all six. The margin: at 2 % noise a cone over two
-// faces of a box fits them exactly as well as the two planes (squared sums within 2 %), while the
-// planes over real curved shapes of the unit scenes sum 1.5–2.7 times the shape's.
-constexpr int kEdgePlanes = 6;
-constexpr double kEdgePlanesRatio = 0.8;
-constexpr double kEdgePlanesFitMargin = 1.25;
-constexpr int kEdgePlaneTrials = 24;
+// A curved shape is rejected at extraction when up to six planes support 80 % of its points and
+// fit them about as closely (internal::ExplainingPlanes): a cylinder wrapped round a box holds
+// four faces, a sphere round one all six. Measured with each point against its nearest plane, at
+// 2 % noise: the planes' squared distances sum 0.8–0.95 times the shape's over the unit box's fakes
+// and 1.0–1.1 over the CAD part's (cylinders round the plate's edges, cones over two faces), but
+// also 0.87–1.8 over the unit scenes' real cylinders and cones of radius 5σ; their squared normal
+// sines 0.7–1.5 and 1.8–3.4 times the shape's over the fakes, 5–45 times over the real shapes,
+// whose normals turn with the surface.
+constexpr internal::PlanesTest kEdgePlanes{
+    .max_planes = 6, .ratio = 0.8, .fit_margin = 1.25, .normal_margin = 4.0, .trials = 24};
 // The scanner's near field (Detector::InSensorNearField): within this fraction of the scene's
 // diagonal of the sensor.
 constexpr double kNearFieldFraction = 0.05;
@@ -590,11 +591,17 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     }
   }
   if (support.size() < min_support_) return false;
-  if (TypeOf(shape) != ShapeType::kPlane && enabled_[0] &&
-      internal::ExplainedByPlanes(shape, support, ws_, kEdgePlanes, kEdgePlanesRatio,
-                                  kEdgePlanesFitMargin, kEdgePlaneTrials, options_.seed ^ draws_)) {
-    ++rejected_as_planes_;
-    return false;
+  // A curved shape made of faces gives way to its largest face at once: the faces score below it
+  // (each holds part of its points), so left to the search they would lose again to the next such
+  // shape rebuilt on the same bands.
+  if (TypeOf(shape) != ShapeType::kPlane && enabled_[0]) {
+    const std::vector<Plane> planes =
+        internal::ExplainingPlanes(shape, support, ws_, kEdgePlanes, options_.seed ^ draws_);
+    if (!planes.empty()) {
+      ++rejected_as_planes_;
+      candidates_.push_back({planes.front(), level});
+      return Extract(candidates_.size() - 1, /*known_best=*/true);
+    }
   }
   // A surface sampled at its own sampling radius puts about ten points in each cell of the bitmap;
   // a scatter of outliers that happens to lie in a shape's band (a shell inside a sphere, in a
@@ -649,9 +656,8 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     // edges, of one type or of two, may make one wrapping shape.
     if (TypeOf(*joint) != ShapeType::kPlane) {
       std::sort(both.begin(), both.end());
-      if (internal::ExplainedByPlanes(*joint, both, ws_, kEdgePlanes, kEdgePlanesRatio,
-                                      kEdgePlanesFitMargin, kEdgePlaneTrials,
-                                      options_.seed ^ draws_)) {
+      if (!internal::ExplainingPlanes(*joint, both, ws_, kEdgePlanes, options_.seed ^ draws_)
+               .empty()) {
         continue;
       }
     }

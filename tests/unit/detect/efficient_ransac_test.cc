@@ -309,6 +309,28 @@ TEST(DetectTest, ScatteredOutliersMakeNoShellRoundACurvedShape) {
   }
 }
 
+// At 2 % noise the cylinder standing on the plane is 4.9 σ in radius: four planes round it fit its
+// points as closely as it does, and it was rejected as a blurred box. Its normals turn with it
+// and theirs do not. (Its IoU stays short of the 0.8 of DetectSceneTest: a quarter of its points,
+// the foot and the open rim, do not converge in estimation.)
+TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
+  for (uint64_t seed : {7, 107, 207}) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    Scene scene = CylinderOnPlane(seed);
+    Corrupt(scene, 0.02, 0.0, seed + 1);
+    const Outcome out = DetectScene(scene);
+    SCOPED_TRACE("detected:" + Describe(out.detection));
+    ASSERT_EQ(out.detection.primitives.size(), 2u);
+    for (size_t t = 0; t < scene.shapes.size(); ++t) {
+      ASSERT_GE(out.match[t], 0);
+      ExpectSameShape(scene.shapes[t].shape, out.detection.primitives[out.match[t]].shape,
+                      0.02 * scene.diagonal, scene.diagonal);
+    }
+    EXPECT_NE(out.match[0], out.match[1]);
+    EXPECT_GE(out.iou[1], 0.6);
+  }
+}
+
 // A scanner's near-field returns: shells round the sensor at exact ranges (room_scan1 holds 18 % of
 // its points 0.10–0.20 m from the sensor, at eleven ranges). They make spheres (and cones and
 // planes) round the sensor unless the detector knows where the sensor is.

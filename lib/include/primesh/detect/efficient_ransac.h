@@ -13,8 +13,9 @@
 // minimal set's octree cell that support it, and refitted again on its connected support when it
 // loses the comparison before extraction; a more complex shape fitted inside a curved shape's
 // support replaces it when it explains 1.1× the points (a cone's zone taken by a sphere); a curved
-// shape that a few planes explain as well (a blurred edge) and a support too sparse for a sampled
-// surface (scattered outliers) are rejected; a new shape joins an extracted one when their joint
+// shape that a few planes explain as well in position and normal (a blurred edge) gives way to
+// the best of them, and a support too sparse for a sampled surface (scattered outliers) is
+// rejected; a new shape joins an extracted one when their joint
 // refit explains 90 % of each as one connected piece; at the end smaller shapes that larger ones
 // explain are dropped and every point goes to the shape it supports best.
 //
