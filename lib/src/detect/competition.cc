@@ -24,6 +24,18 @@ std::optional<Plane> PcaPlane(const std::vector<Eigen::Vector3d>& p) {
   return Plane{n, -n.dot(mean)};
 }
 
+// The index of the plane nearest to `x` among `planes` (not empty).
+size_t Nearest(const std::vector<Plane>& planes, const Eigen::Vector3d& x) {
+  size_t best = 0;
+  for (size_t q = 1; q < planes.size(); ++q) {
+    if (Distance(planes[q], x) < Distance(planes[best], x)) best = q;
+  }
+  return best;
+}
+
+// Least-squares steps of ExplainingPlanes' planes on the points nearest to each.
+constexpr int kRefitSteps = 2;
+
 // Initial guesses of simpler shapes from a detected one, in increasing degrees of freedom (the
 // caller refits each).
 std::vector<Shape> Guesses(const Shape& shape, const std::vector<Eigen::Vector3d>& p) {
@@ -178,10 +190,7 @@ std::vector<Plane> ExplainingPlanes(const Shape& shape, std::span<const uint32_t
   double planes_sine = 0.0, shape_sine = 0.0;  // squared sines of the normals' angles
   for (uint32_t j : explained) {
     const Eigen::Vector3d& x = points.position[j];
-    const Plane* nearest = &planes[0];
-    for (const Plane& plane : planes) {
-      if (Distance(plane, x) < Distance(*nearest, x)) nearest = &plane;
-    }
+    const Plane* nearest = &planes[Nearest(planes, x)];
     const double dp = Distance(*nearest, x), ds = Distance(shape, x);
     planes_squared += dp * dp;
     shape_squared += ds * ds;
@@ -193,6 +202,18 @@ std::vector<Plane> ExplainingPlanes(const Shape& shape, std::span<const uint32_t
   if (planes_squared > test.fit_margin * shape_squared ||
       planes_sine > test.normal_margin * shape_sine) {
     return {};
+  }
+  // Refitted on the points nearest to each (k-planes steps): a plane sampled first also took the
+  // blurred band of its neighbour face, which tilts its least-squares fit towards it.
+  for (int step = 0; step < kRefitSteps; ++step) {
+    std::vector<std::vector<Eigen::Vector3d>> nearest_points(planes.size());
+    for (uint32_t j : explained) {
+      const Eigen::Vector3d& x = points.position[j];
+      nearest_points[Nearest(planes, x)].push_back(x);
+    }
+    for (size_t q = 0; q < planes.size(); ++q) {
+      if (std::optional<Plane> refit = PcaPlane(nearest_points[q])) planes[q] = *refit;
+    }
   }
   return planes;
 }

@@ -263,6 +263,9 @@ class Detector {
   std::vector<uint32_t> Support(const Shape& shape) const;
   std::vector<uint32_t> Unbiased(const Shape& shape, std::span<const uint32_t> support) const;
   std::vector<uint32_t> ConnectedSupport(const Shape& shape) const;
+  // Up to two least-squares refits of `shape` on its connected `support`, each kept while the
+  // refitted shape's connected support is no smaller; both updated in place.
+  void RefitOnConnectedSupport(Shape& shape, std::vector<uint32_t>& support) const;
   internal::CellGrid GridFor(const Shape& shape, std::span<const uint32_t> members) const;
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
                                                  std::span<const uint32_t> members) const;
@@ -536,6 +539,17 @@ std::vector<uint32_t> Detector::ConnectedSupport(const Shape& shape) const {
   return out;
 }
 
+void Detector::RefitOnConnectedSupport(Shape& shape, std::vector<uint32_t>& support) const {
+  for (int pass = 0; pass < 2 && !support.empty(); ++pass) {
+    const std::optional<Shape> refit = RefitOn(shape, support);
+    if (!refit) return;
+    std::vector<uint32_t> refit_support = ConnectedSupport(*refit);
+    if (refit_support.size() < support.size()) return;
+    shape = *refit;
+    support = std::move(refit_support);
+  }
+}
+
 absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   Shape shape = candidates_[best].shape;
   const int level = candidates_[best].level;
@@ -553,14 +567,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   // when the candidate goes back, which it does refitted, with the refitted shape's score: a
   // minimal set's shape is a few σ off, and a shape barely above ν (a column of 1.2 ν) whose
   // unrefitted candidates keep losing to inflated estimates would never be taken.
-  for (int pass = 0; pass < 2 && !support.empty(); ++pass) {
-    const std::optional<Shape> refit = RefitOn(shape, support);
-    if (!refit) break;
-    std::vector<uint32_t> refit_support = ConnectedSupport(*refit);
-    if (refit_support.size() < support.size()) break;
-    shape = *refit;
-    support = std::move(refit_support);
-  }
+  RefitOnConnectedSupport(shape, support);
   if (goes_back) {
     Candidate& c = candidates_[best];
     c.shape = shape;
@@ -584,8 +591,11 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   for (const Shape& simpler : internal::SimplerContenders(shape, support, ws_, enabled_)) {
     std::vector<uint32_t> simpler_support = ConnectedSupport(simpler);
     if (simpler_support.size() >= options_.simpler_shape_support_ratio * support.size()) {
+      // Fitted to all of the curved shape's points, the simpler one also leans towards the bands
+      // of the faces round it (a near-flat torus over a box's lid).
       shape = simpler;
       support = std::move(simpler_support);
+      RefitOnConnectedSupport(shape, support);
       ++replaced_at_extraction_;
       break;
     }
