@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "primesh/core/absl_compat.h"
+#include "primesh/detect/claim_outliers.h"
 #include "primesh/detect/efficient_ransac.h"
 #include "primesh/estimate/estimate.h"
 
@@ -43,6 +44,12 @@ SceneRun RunPrimesh(const testing::BenchmarkScene& scene, int threads, uint64_t 
   options.seed = seed;
   start = std::chrono::steady_clock::now();
   absl::StatusOr<detect::Detection> d = detect::Detect(cloud, *e, options, context);
+  if (d.ok()) {
+    if (absl::StatusOr<size_t> claimed = detect::ClaimOutliers(cloud, options, *e, *d, context);
+        !claimed.ok()) {
+      d = claimed.status();
+    }
+  }
   run.detect_seconds = SecondsSince(start);
   if (!d.ok()) {
     run.error = std::string(d.status().message());

@@ -6,6 +6,7 @@
 #include "exit_codes.h"
 #include "input.h"
 #include "job_args.h"
+#include "primesh/detect/claim_outliers.h"
 #include "primesh/detect/efficient_ransac.h"
 #include "primesh/estimate/estimate.h"
 #include "primesh/export/estimates_ply.h"
@@ -29,8 +30,14 @@ int RunDetect(const JobArgs& args) {
   options.seed = args.seed;
   absl::StatusOr<detect::Detection> detection =
       detect::Detect(scan->cloud, *estimates, options, context);
+  if (!detection.ok()) {
+    printer.Finish();
+    return ReportFailure("detect", detection.status());
+  }
+  const absl::StatusOr<size_t> claimed =
+      detect::ClaimOutliers(scan->cloud, options, *estimates, *detection, context);
   printer.Finish();
-  if (!detection.ok()) return ReportFailure("detect", detection.status());
+  if (!claimed.ok()) return ReportFailure("detect", claimed.status());
   const std::string labels = (std::filesystem::path(args.output) / "labels.ply").string();
   const std::string primitives = (std::filesystem::path(args.output) / "primitives.json").string();
   if (absl::Status s =
@@ -46,11 +53,11 @@ int RunDetect(const JobArgs& args) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr,
-                 "primesh detect: %zu points, %zu outliers, %zu primitives (ν = %zu, %zu minimal "
-                 "sets drawn), %.2f s on %d threads -> %s\n",
-                 scan->cloud.size(), estimates->outlier_count(), detection->primitives.size(),
-                 detection->min_support, detection->candidates_drawn, seconds, context.threads(),
-                 args.output.c_str());
+                 "primesh detect: %zu points, %zu outliers (%zu of them claimed by shapes), %zu "
+                 "primitives (ν = %zu, %zu minimal sets drawn), %.2f s on %d threads -> %s\n",
+                 scan->cloud.size(), estimates->outlier_count(), *claimed,
+                 detection->primitives.size(), detection->min_support, detection->candidates_drawn,
+                 seconds, context.threads(), args.output.c_str());
   }
   return kExitDone;
 }

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "primesh/core/absl_compat.h"
+#include "primesh/detect/claim_outliers.h"
 
 namespace primesh::pipeline {
 namespace {
@@ -74,6 +75,11 @@ absl::StatusOr<Reconstruction> Reconstruct(const cloud::PointCloud& cloud,
       detect::Detect(cloud, result.estimates, detect_options, context);
   if (!detection.ok()) return InStage("detect", detection.status());
   result.detection = *std::move(detection);
+  if (absl::StatusOr<size_t> claimed =
+          detect::ClaimOutliers(cloud, detect_options, result.estimates, result.detection, context);
+      !claimed.ok()) {
+    return InStage("detect", claimed.status());
+  }
   clock.Finish("detect");
 
   boundary::BoundaryOptions boundary_options = options.boundary;

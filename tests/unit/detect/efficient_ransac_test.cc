@@ -9,6 +9,7 @@
 #include <string>
 
 #include "gtest/gtest.h"
+#include "primesh/detect/claim_outliers.h"
 #include "tests/testing/generators.h"
 
 namespace primesh::detect {
@@ -176,6 +177,7 @@ Outcome DetectScene(const Scene& scene, int threads = 2) {
   EXPECT_TRUE(e.ok()) << e.status();
   absl::StatusOr<Detection> d = Detect(scene.cloud.cloud, *e, DetectOptions{}, context);
   EXPECT_TRUE(d.ok()) << d.status();
+  EXPECT_TRUE(ClaimOutliers(scene.cloud.cloud, DetectOptions{}, *e, *d, context).ok());
   Outcome out;
   out.detection = *std::move(d);
   const auto& labels = out.detection.labels;
@@ -261,25 +263,24 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.0),
                       std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.0),
-                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.1)),
-    SceneName);
-
-// The issue's cases that detection does not pass yet (issue 3 stays open for them). At 2 % noise
-// the curved shapes of these scenes are only 3–5 σ in radius (the cylinder on the plane r 0.3 at
-// σ 0.061, the mixed part's sphere r 0.3 at σ 0.093): the cylinder comes out short of IoU 0.8 (its
-// foot's blurred band goes to the plane), the mixed part's shapes are replaced by others that fit
-// their blurred union. The box and the torus with 10 % outliers miss IoU 0.8 by a few
-// hundredths: the uniform outliers inside a face's ±3σ band (about 10 % of its points at 2 %) are
-// indistinguishable from it. Run them with --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(
-    DISABLED_NotYetPassing, DetectSceneTest,
-    ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.1),
+                      std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.1),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.0),
                       std::make_tuple(Case{"cylinder_on_plane", CylinderOnPlane}, 0.02, 0.1),
-                      std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.1),
-                      std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),
-                      std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.1)),
+                      std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.1)),
     SceneName);
+
+// The issue's cases that detection does not pass yet (issue 3 stays open for them). The mixed
+// part at 2 % noise: its sphere is 3.2 σ in radius (r 0.3 at σ 0.093) and its shapes are replaced
+// by others that fit their blurred union. The box with 10 % outliers misses IoU 0.8 by under a
+// hundredth: about 72 % of the uniform outliers fall inside some face's ±3σ band, where they are
+// indistinguishable from it (about 300 per face of 4 000 points), and a face's points within
+// about σ of an edge are as near the next face (8 % of them go to it); together these hold the
+// IoU at 0.79. Run them with --gtest_also_run_disabled_tests.
+INSTANTIATE_TEST_SUITE_P(DISABLED_NotYetPassing, DetectSceneTest,
+                         ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.1),
+                                           std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),
+                                           std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.1)),
+                         SceneName);
 
 TEST(DetectTest, SameResultWithOneAndTwoThreads) {
   Scene scene = CylinderOnPlane(21);
@@ -311,8 +312,7 @@ TEST(DetectTest, ScatteredOutliersMakeNoShellRoundACurvedShape) {
 
 // At 2 % noise the cylinder standing on the plane is 4.9 σ in radius: four planes round it fit its
 // points as closely as it does, and it was rejected as a blurred box. Its normals turn with it
-// and theirs do not. (Its IoU stays short of the 0.8 of DetectSceneTest: a quarter of its points,
-// the foot and the open rim, do not converge in estimation.)
+// and theirs do not. On more seeds than DetectSceneTest's one.
 TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
   for (uint64_t seed : {7, 107, 207}) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed);
@@ -327,7 +327,7 @@ TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
                       0.02 * scene.diagonal, scene.diagonal);
     }
     EXPECT_NE(out.match[0], out.match[1]);
-    EXPECT_GE(out.iou[1], 0.6);
+    EXPECT_GE(out.iou[1], 0.8);
   }
 }
 

@@ -97,6 +97,7 @@ struct Detection {
   size_t replaced_by_complex = 0;     // shapes a more complex one fitted in their support outgrew
   size_t redundant_removed = 0;       // shapes whose points larger shapes explained
   size_t reassigned_points = 0;       // points whose label changed in the final reassignment
+  size_t claimed_outliers = 0;        // estimation outliers claimed by ClaimOutliers
 };
 
 // kInvalidArgument for bad options or estimates not of the cloud's size; kCancelled /
