@@ -37,13 +37,19 @@ Eigen::Vector3d OutwardIfBoundary(const ShapePoints& points, uint32_t k,
   TangentBasis(points.normal[k], &b1, &b2);
   std::vector<uint8_t> occupied(sectors, 0);
   const double width = 2.0 * std::numbers::pi / sectors;
+  int filled = 0;
   for (const cloud::Neighbor& nb : neighbors) {
     if (nb.index == k) continue;
     const Eigen::Vector3d d = points.position[nb.index] - points.position[k];
     const double x = d.dot(b1), y = d.dot(b2);
     if (x == 0.0 && y == 0.0) continue;
     const double angle = std::atan2(y, x) + std::numbers::pi;  // [0, 2π]
-    occupied[std::min(sectors - 1, static_cast<int>(angle / width))] = 1;
+    uint8_t& sector = occupied[std::min(sectors - 1, static_cast<int>(angle / width))];
+    filled += !sector;
+    sector = 1;
+    // Every sector holds a neighbour: an interior point, whatever the rest of its hundreds of
+    // neighbours (at 2 % noise ε is wide) would add.
+    if (filled == sectors) return Eigen::Vector3d::Zero();
   }
   // The longest circular run of empty sectors.
   int best_length = 0, best_start = 0;
