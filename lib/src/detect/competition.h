@@ -26,19 +26,19 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
                                   const WorkingSet& points, double ratio,
                                   const bool (&enabled)[kShapeTypeCount]);
 
-// The bounds of ExplainingPlanes; efficient_ransac.cc says why its values.
+// The bounds of ExplainingPlanes; their values, and why, are in efficient_ransac.cc.
 struct PlanesTest {
-  int max_planes = 6;
+  int max_planes;
   // The share of the curved shape's support the planes must support.
-  double ratio = 0.8;
+  double ratio;
   // Over the points the planes support, their squared distances may sum to this many times the
   // shape's …
-  double fit_margin = 1.25;
+  double fit_margin;
   // … and the squared sines of the angles between point normal and surface normal to this many
   // times the shape's.
-  double normal_margin = 4.0;
+  double normal_margin;
   // Sampled tangent planes per plane.
-  int trials = 24;
+  int trials;
 };
 
 // The planes, best first, that explain the working-set points `support` of the curved `shape`,

@@ -601,7 +601,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     }
   }
   if (support.size() < min_support_) return false;
-  // A curved shape made of faces gives way to its largest face at once: the faces score below it
+  // A curved shape made of faces gives way to its best face at once: the faces score below it
   // (each holds part of its points), so left to the search they would lose again to the next such
   // shape rebuilt on the same bands.
   if (TypeOf(shape) != ShapeType::kPlane && enabled_[0]) {

@@ -271,15 +271,21 @@ double Area(const TriangleMesh& m, int primitive) {
 
 // Two regions stitched into one clean piece: no crack, manifold, no degenerate or crossing
 // triangle, one orientation.
-void ExpectOneCleanPiece(const MeshResult& m) {
+// Two regions, stitched: no crack, manifold, consistently oriented.
+void ExpectTwoStitchedRegions(const MeshResult& m) {
   const MeshChecks& c = m.checks;
   EXPECT_EQ(m.regions, 2u);
   EXPECT_EQ(c.crack_edges, 0u);
   EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
   EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
+  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+}
+
+void ExpectOneCleanPiece(const MeshResult& m) {
+  ExpectTwoStitchedRegions(m);
+  const MeshChecks& c = m.checks;
   EXPECT_EQ(c.degenerate_faces, 0u);
   EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
   EXPECT_EQ(c.components, 1u);
 }
 
@@ -458,13 +464,8 @@ TEST(MeshStitchTest, DentsBetweenTwoAnsweredRunsAreClosed) {
   Append(wall, std::vector<Eigen::Vector3d>(upper.rbegin(), upper.rend()), {0});
   t.curves.curves = {floor, wall};
   const MeshResult m = MeshOf(t);
-  const MeshChecks& c = m.checks;
-  EXPECT_EQ(m.regions, 2u);
-  EXPECT_EQ(c.crack_edges, 0u);
-  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
-  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
-  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
-  EXPECT_EQ(c.components, 1u);
+  ExpectTwoStitchedRegions(m);
+  EXPECT_EQ(m.checks.components, 1u);
   // No open edge along the shared one (the dents' edges lie within 6 mm of it).
   std::map<std::pair<int, int>, int> uses;
   for (const auto& f : m.mesh.faces) {
@@ -503,13 +504,8 @@ TEST(MeshStitchTest, RunAcrossANeighboursDoorIsFreeBoundary) {
   Append(wall, right, {0});
   t.curves.curves = {floor, wall};
   const MeshResult m = MeshOf(t);
-  const MeshChecks& c = m.checks;
-  EXPECT_EQ(m.regions, 2u);
-  EXPECT_EQ(c.crack_edges, 0u);
-  EXPECT_GE(c.boundary_edges, 3u + 3u) << "the door's sill and its jambs and lintel";
-  EXPECT_TRUE(c.edge_manifold) << c.non_manifold_edges;
-  EXPECT_TRUE(c.vertex_manifold) << c.non_manifold_vertices;
-  EXPECT_TRUE(c.consistently_oriented) << c.inconsistent_edges;
+  ExpectTwoStitchedRegions(m);
+  EXPECT_GE(m.checks.boundary_edges, 3u + 3u) << "the door's sill and its jambs and lintel";
   EXPECT_NEAR(Area(m.mesh, 0), 1.0, 1e-6);
   EXPECT_NEAR(Area(m.mesh, 1), 1.0 - 0.15, 1e-6);
 }
