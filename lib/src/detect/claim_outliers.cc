@@ -40,6 +40,14 @@ absl::StatusOr<size_t> ClaimOutliers(const cloud::PointCloud& cloud, const Detec
                                                    estimates.outlier.size(), " estimates and ",
                                                    detection.labels.size(), " labels"));
   }
+  const int32_t shapes = static_cast<int32_t>(detection.primitives.size());
+  for (size_t k = 0; k < n; ++k) {
+    if (detection.labels[k] < -1 || detection.labels[k] >= shapes) {
+      return absl::InvalidArgumentError(absl::StrCat("ClaimOutliers: point ", k, " has label ",
+                                                     detection.labels[k], " of ", shapes,
+                                                     " primitives"));
+    }
+  }
   std::vector<uint32_t> inliers, flagged;
   std::vector<Eigen::Vector3f> inlier_positions;
   for (uint32_t k = 0; k < n; ++k) {

@@ -92,5 +92,11 @@ TEST(ClaimOutliersTest, MismatchedSizesAreInvalidArguments) {
   EXPECT_EQ(f.Claim().status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(ClaimOutliersTest, ALabelOfNoPrimitiveIsAnInvalidArgument) {
+  Fixture f;
+  f.detection.labels[3] = 1;  // one primitive only
+  EXPECT_EQ(f.Claim().status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace primesh::detect

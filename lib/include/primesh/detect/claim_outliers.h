@@ -31,8 +31,8 @@ namespace primesh::detect {
 // estimation found) and `detection` (labels, each primitive's point_count and rms). Uses
 // `options.sigma_factor` and `options.min_sigma_fraction_of_radius` as Detect does. Returns how
 // many points were claimed; the result does not depend on the thread count. kInvalidArgument when
-// the estimates or the labels are not of this cloud's points; kCancelled / kDeadlineExceeded from
-// the context.
+// the estimates or the labels are not of this cloud's points, or a label is no primitive's;
+// kCancelled / kDeadlineExceeded from the context.
 absl::StatusOr<size_t> ClaimOutliers(const cloud::PointCloud& cloud, const DetectOptions& options,
                                      estimate::PointEstimates& estimates, Detection& detection,
                                      RunContext& context);
