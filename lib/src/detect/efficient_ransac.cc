@@ -588,14 +588,15 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   // shape takes over when its own connected support is about as large. Its own, not its share of
   // the detected shape's: at high noise the curved shape also takes in the blurred edge points
   // of neighbouring faces, which the plane rightly leaves.
-  for (const Shape& simpler : internal::SimplerContenders(shape, support, ws_, enabled_)) {
+  for (Shape simpler : internal::SimplerContenders(shape, support, ws_, enabled_)) {
     std::vector<uint32_t> simpler_support = ConnectedSupport(simpler);
+    // Fitted to all of the curved shape's points, the simpler one also leans towards the points
+    // only the extra freedom took in (the bands of a near-flat torus's neighbouring faces; the
+    // fillet below a boss that a cone of 2° bends into): it competes refitted on its own support.
+    RefitOnConnectedSupport(simpler, simpler_support);
     if (simpler_support.size() >= options_.simpler_shape_support_ratio * support.size()) {
-      // Fitted to all of the curved shape's points, the simpler one also leans towards the bands
-      // of the faces round it (a near-flat torus over a box's lid).
       shape = simpler;
       support = std::move(simpler_support);
-      RefitOnConnectedSupport(shape, support);
       ++replaced_at_extraction_;
       break;
     }

@@ -10,6 +10,7 @@
 
 #include "gtest/gtest.h"
 #include "primesh/detect/claim_outliers.h"
+#include "tests/testing/benchmark_scenes.h"
 #include "tests/testing/generators.h"
 
 namespace primesh::detect {
@@ -329,6 +330,27 @@ TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
     EXPECT_NE(out.match[0], out.match[1]);
     EXPECT_GE(out.iou[1], 0.8);
   }
+}
+
+// The benchmark's machined part at 0.5 % noise: a cone of 2° over its boss bent into the fillet
+// below and outscored the boss's cylinder, and the cylinder fitted to the cone's points leaned
+// into the fillet too. Refitted on its own points, the cylinder holds the boss and more. (Its IoU
+// stays below 0.8: the fillet is shared out between it and the plate.)
+TEST(DetectTest, TheCadPartsBossIsACylinder) {
+  const testing::BenchmarkScene part = testing::CadPartScene(200'000, 0.005, 1);
+  Scene scene;
+  scene.cloud = part.points;
+  scene.diagonal = Diagonal(scene.cloud);
+  for (const testing::TrueShape& t : part.shapes) {
+    if (t.name == "boss") scene.shapes.push_back({t.shape, t.label});
+  }
+  ASSERT_EQ(scene.shapes.size(), 1u);
+  const Outcome out = DetectScene(scene);
+  SCOPED_TRACE("detected:" + Describe(out.detection));
+  ASSERT_GE(out.match[0], 0);
+  ExpectSameShape(scene.shapes[0].shape, out.detection.primitives[out.match[0]].shape,
+                  0.005 * scene.diagonal, scene.diagonal);
+  EXPECT_GE(out.iou[0], 0.5);
 }
 
 // A scanner's near-field returns: shells round the sensor at exact ranges (room_scan1 holds 18 % of
