@@ -266,6 +266,7 @@ class Detector {
   // Up to two least-squares refits of `shape` on its connected `support`, each kept while the
   // refitted shape's connected support is no smaller; both updated in place.
   void RefitOnConnectedSupport(Shape& shape, std::vector<uint32_t>& support) const;
+  bool ReachesMinSupport(const Shape& shape, std::span<const uint32_t> support) const;
   internal::CellGrid GridFor(const Shape& shape, std::span<const uint32_t> members) const;
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
                                                  std::span<const uint32_t> members) const;
@@ -550,6 +551,32 @@ void Detector::RefitOnConnectedSupport(Shape& shape, std::vector<uint32_t>& supp
   }
 }
 
+// Whether the shape holds ν points: its connected `support`, or, short of ν, the points the final
+// assignment would give it (Finish's looser normal test, next to the support's bitmap, nearer to
+// it than to the shape that holds them now). ν bounds the shapes reported, and a shape is reported
+// with the latter: the strict test leaves out the band along each edge, where estimated normals
+// blend across it, and a neighbour found first took its side of the band — a table's side of
+// 2 146 points at ν 1 996 holds 1 930 strictly.
+bool Detector::ReachesMinSupport(const Shape& shape, std::span<const uint32_t> support) const {
+  if (support.size() >= min_support_) return true;
+  if (support.empty()) return false;
+  const internal::OccupiedCells occupied(DomainCoordinates(shape, support),
+                                         GridFor(shape, support));
+  std::vector<uint8_t> claimed(ws_.size(), 0);
+  (void)ParallelFor(context_, ws_.size(), 8192, [&](size_t begin, size_t end, size_t) {
+    for (size_t i = begin; i < end; ++i) {
+      const auto k = static_cast<uint32_t>(i);
+      if (assigned_[i] && label_[i] < 0) continue;  // the scanner's own returns
+      if (!LooselySupports(shape, k) || !occupied.Near(Parameterize(shape, ws_.position[i]))) {
+        continue;
+      }
+      claimed[i] = !assigned_[i] ||
+                   Distance(shape, ws_.position[i]) < Distance(shapes_[label_[i]], ws_.position[i]);
+    }
+  });
+  return static_cast<size_t>(std::count(claimed.begin(), claimed.end(), 1)) >= min_support_;
+}
+
 absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
   Shape shape = candidates_[best].shape;
   const int level = candidates_[best].level;
@@ -577,7 +604,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     return false;
   }
   candidates_.erase(candidates_.begin() + static_cast<std::ptrdiff_t>(best));
-  if (support.size() < min_support_) return false;
+  if (!ReachesMinSupport(shape, support)) return false;
   if (TypeOf(shape) != ShapeType::kPlane) {
     if (auto complex = ComplexContender(shape, support)) {
       std::tie(shape, support) = *std::move(complex);
@@ -601,7 +628,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
       break;
     }
   }
-  if (support.size() < min_support_) return false;
+  if (!ReachesMinSupport(shape, support)) return false;
   // A curved shape made of faces gives way to its best face at once: the faces score below it
   // (each holds part of its points), so left to the search they would lose again to the next such
   // shape rebuilt on the same bands.

@@ -332,18 +332,24 @@ TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
   }
 }
 
+// A benchmark scene's points, judged against one of its true shapes.
+Scene WithOneShape(const testing::BenchmarkScene& benchmark, const std::string& name) {
+  Scene scene;
+  scene.cloud = benchmark.points;
+  scene.diagonal = Diagonal(scene.cloud);
+  for (const testing::TrueShape& t : benchmark.shapes) {
+    if (t.name == name) scene.shapes.push_back({t.shape, t.label});
+  }
+  return scene;
+}
+
 // The benchmark's machined part at 0.5 % noise: a cone of 2° over its boss bent into the fillet
 // below and outscored the boss's cylinder, and the cylinder fitted to the cone's points leaned
 // into the fillet too. Refitted on its own points, the cylinder holds the boss and more. (Its IoU
 // stays below 0.8: the fillet is shared out between it and the plate.)
 TEST(DetectTest, TheCadPartsBossIsACylinder) {
   const testing::BenchmarkScene part = testing::CadPartScene(200'000, 0.005, 1);
-  Scene scene;
-  scene.cloud = part.points;
-  scene.diagonal = Diagonal(scene.cloud);
-  for (const testing::TrueShape& t : part.shapes) {
-    if (t.name == "boss") scene.shapes.push_back({t.shape, t.label});
-  }
+  const Scene scene = WithOneShape(part, "boss");
   ASSERT_EQ(scene.shapes.size(), 1u);
   const Outcome out = DetectScene(scene);
   SCOPED_TRACE("detected:" + Describe(out.detection));
@@ -351,6 +357,20 @@ TEST(DetectTest, TheCadPartsBossIsACylinder) {
   ExpectSameShape(scene.shapes[0].shape, out.detection.primitives[out.match[0]].shape,
                   0.005 * scene.diagonal, scene.diagonal);
   EXPECT_GE(out.iou[0], 0.5);
+}
+
+// ν bounds the shapes reported, and a shape is reported with the points the final assignment
+// gives it, its edge bands included, where the blurred normals fail the search's stricter test.
+// The benchmark's 200k room: the side of its table holds 2 146 points at ν 1 996, 1 930 strictly.
+TEST(DetectTest, AShapeJustAboveNuIsFoundWithItsEdgeBands) {
+  const testing::BenchmarkScene room = testing::IndoorRoomScene(200'000, 1);
+  const Scene scene = WithOneShape(room, "table_right");
+  ASSERT_EQ(scene.shapes.size(), 1u);
+  const Outcome out = DetectScene(scene);
+  SCOPED_TRACE("detected:" + Describe(out.detection));
+  ASSERT_GE(out.match[0], 0);
+  EXPECT_GE(out.iou[0], 0.8);
+  EXPECT_EQ(TypeOf(out.detection.primitives[out.match[0]].shape), ShapeType::kPlane);
 }
 
 // A scanner's near-field returns: shells round the sensor at exact ranges (room_scan1 holds 18 % of

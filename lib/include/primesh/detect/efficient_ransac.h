@@ -52,10 +52,11 @@ struct DetectOptions {
   // 1 − probability; detection stops once the probability of missing a shape of min_support
   // points is below 1 − probability. Paper (after Schnabel): 0.99.
   double probability = 0.99;
-  // ν, the smallest shape worth reporting, in points; 0 = derived: 1 % of the inlier points, at
-  // least 50 and at most 10 000 — the paper's 3 000–10 000 for 50k–2.4M-point scans is 0.4–6 %;
-  // one percent keeps the small shapes of a CAD part, while planes that happen to pass through
-  // scattered outliers (10 % of a scan) stay below it.
+  // ν, the smallest shape worth reporting, in points — the points it is reported with, the bands
+  // along its edges included, where blurred normals fail the search's own test; 0 = derived: 1 % of
+  // the inlier points, at least 50 and at most 10 000 — the paper's 3 000–10 000 for 50k–2.4M-point
+  // scans is 0.4–6 %; one percent keeps the small shapes of a CAD part, while planes that happen to
+  // pass through scattered outliers (10 % of a scan) stay below it.
   size_t min_support = 0;
   // The connectivity bitmap's cell edge, as a multiple of the median ε_k of the support.
   // Default 2 (gaps narrower than about two sampling radii do not split a shape).
