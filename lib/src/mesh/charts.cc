@@ -64,6 +64,23 @@ std::optional<Chart> Chart::For(const detect::Shape& shape,
   return c;
 }
 
+Chart Chart::RoundTheAxis(const detect::Torus& torus, double tube_angle) {
+  Chart c;
+  c.type_ = detect::ShapeType::kTorus;
+  c.origin_ = torus.center;
+  c.axis_ = torus.axis.normalized();
+  c.radius_ = torus.major_radius;
+  c.minor_ = torus.minor_radius;
+  c.periodic_ = true;
+  c.round_the_axis_ = true;
+  c.tube_angle_ = tube_angle;
+  // The circle about the axis through the band's middle; a spindle torus's inner sheet may come
+  // near the axis there, and lengths along the angle are kept from vanishing.
+  c.band_radius_ = std::max(c.radius_ + c.minor_ * std::cos(tube_angle), 0.1 * c.minor_);
+  Frame(c.axis_, c.e1_, c.e2_);
+  return c;
+}
+
 Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
   const Eigen::Vector3d q = p - origin_;
   switch (type_) {
@@ -89,7 +106,9 @@ Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
       const double theta = std::atan2(q.dot(e2_), q.dot(e1_));
       const Eigen::Vector3d radial = std::cos(theta) * e1_ + std::sin(theta) * e2_;
       const Eigen::Vector3d w = q - radius_ * radial;
-      return {std::atan2(w.dot(axis_), w.dot(radial)), theta};
+      const double psi = std::atan2(w.dot(axis_), w.dot(radial));
+      if (round_the_axis_) return {theta, Wrap(psi, tube_angle_) - tube_angle_};
+      return {psi, theta};
     }
     default:
       return {0, 0};
@@ -105,6 +124,7 @@ Eigen::Vector2d Chart::ToPlane(const Eigen::Vector2d& raw) const {
       return {raw.y() * std::cos(beta), raw.y() * std::sin(beta)};
     }
     case detect::ShapeType::kTorus:
+      if (round_the_axis_) return {band_radius_ * raw.x(), minor_ * raw.y()};
       return {minor_ * raw.x(), radius_ * raw.y()};
     default:
       return raw;
@@ -120,6 +140,7 @@ Eigen::Vector2d Chart::FromPlane(const Eigen::Vector2d& xy, double angle_ref) co
       return {beta / sine_, xy.norm()};
     }
     case detect::ShapeType::kTorus:
+      if (round_the_axis_) return {xy.x() / band_radius_, xy.y() / minor_};
       return {xy.x() / minor_, xy.y() / radius_};
     default:
       return xy;
@@ -144,9 +165,10 @@ Eigen::Vector3d Chart::ToSurface(const Eigen::Vector2d& raw) const {
       return origin_ + raw.y() * (cosine_ * axis_ +
                                   sine_ * (std::cos(raw.x()) * e1_ + std::sin(raw.x()) * e2_));
     case detect::ShapeType::kTorus: {
-      const Eigen::Vector3d radial = std::cos(raw.y()) * e1_ + std::sin(raw.y()) * e2_;
-      return origin_ + radius_ * radial +
-             minor_ * (std::cos(raw.x()) * radial + std::sin(raw.x()) * axis_);
+      const double theta = round_the_axis_ ? raw.x() : raw.y();
+      const double psi = round_the_axis_ ? raw.y() + tube_angle_ : raw.x();
+      const Eigen::Vector3d radial = std::cos(theta) * e1_ + std::sin(theta) * e2_;
+      return origin_ + radius_ * radial + minor_ * (std::cos(psi) * radial + std::sin(psi) * axis_);
     }
     default:
       return origin_;

@@ -4,8 +4,9 @@
 // triangles stay good; no seam, the pole of the projection lies outside the region), and the
 // torus's angles (tube angle ψ periodic like a cylinder's, the angle θ about the axis from the
 // region's direction; (minor · ψ, major · θ) stretches lengths along θ by (R + r·cos ψ) / R, so
-// triangles on an elbow of R = 3r stay within a factor 4/3 of their shape; a region that goes
-// all the way round the axis is not supported).
+// triangles on an elbow of R = 3r stay within a factor 4/3 of their shape). A torus region that
+// goes all the way round the axis — a fillet round a boss — gets the chart with the roles swapped
+// (RoundTheAxis); one that does both, a whole ring, is not supported.
 #ifndef PRIMESH_SRC_MESH_CHARTS_H_
 #define PRIMESH_SRC_MESH_CHARTS_H_
 
@@ -22,6 +23,11 @@ class Chart {
   // `region_direction`: from a sphere's or torus's centre towards the region.
   static std::optional<Chart> For(const detect::Shape& shape,
                                   const Eigen::Vector3d& region_direction);
+  // The torus as a band round its axis: raw coordinates (angle about the axis, periodic; tube
+  // angle from `tube_angle`, within π of it), mapped to the plane as lengths on the circle about
+  // the axis at `tube_angle` and along the tube. The tube angle is measured in the plane of the
+  // axis and a radial direction from the tube circle: 0 outward, π/2 along the axis.
+  static Chart RoundTheAxis(const detect::Torus& torus, double tube_angle);
 
   // True when Raw().x() is an angle of period 2π (cylinder, cone, torus: its tube angle).
   bool periodic() const { return periodic_; }
@@ -40,6 +46,8 @@ class Chart {
   bool periodic_ = false;
   Eigen::Vector3d origin_, axis_, e1_, e2_;
   double radius_ = 0, minor_ = 0, sine_ = 0, cosine_ = 0;
+  bool round_the_axis_ = false;  // a torus chart from RoundTheAxis
+  double tube_angle_ = 0, band_radius_ = 0;
 };
 
 }  // namespace primesh::mesh::internal

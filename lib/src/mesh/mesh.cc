@@ -292,6 +292,27 @@ Loop2 Unwrap(const Chart& chart, const Boundary& b) {
   return l;
 }
 
+// When a loop of a torus region goes once round the torus's axis (in `chart`, For's torus chart,
+// whose second coordinate is the angle about it), the region's middle tube angle, for
+// Chart::RoundTheAxis.
+std::optional<double> TubeAngleIfRoundTheAxis(const Chart& chart,
+                                              const std::vector<Boundary*>& boundaries) {
+  bool round = false;
+  Vector2d tube = Vector2d::Zero();
+  for (const Boundary* b : boundaries) {
+    double turn = 0.0;
+    for (size_t k = 0; k < b->points.size(); ++k) {
+      const Vector2d r = chart.Raw(b->points[k]);
+      const double next = chart.Raw(b->points[(k + 1) % b->points.size()]).y();
+      turn += std::remainder(next - r.y(), kTwoPi);
+      tube += Vector2d(std::cos(r.x()), std::sin(r.x()));
+    }
+    round = round || std::abs(std::round(turn / kTwoPi)) >= 1.0;
+  }
+  if (!round || tube.norm() < 1e-12) return std::nullopt;
+  return std::atan2(tube.y(), tube.x());
+}
+
 // Undoes the boundary's self-crossings in the plane the triangulation sees (see untangle.h),
 // given its unwrapped chart coordinates; returns whether it changed. An edge the untangling made
 // is free only where every edge it replaced at its ends was.
@@ -394,6 +415,11 @@ struct ShapeMesher {
       if (count > 0) direction = mean / static_cast<double>(count);
     }
     std::optional<Chart> chart = Chart::For(shape, direction);
+    if (const auto* t = std::get_if<detect::Torus>(&shape); t && chart) {
+      if (std::optional<double> tube = TubeAngleIfRoundTheAxis(*chart, boundaries)) {
+        chart = Chart::RoundTheAxis(*t, *tube);
+      }
+    }
     if (!chart) {
       for (size_t k = 0; k < boundaries.size(); ++k) {
         Skip(absl::StrCat("shape ", id, ": ", Absl(detect::ShapeTypeName(detect::TypeOf(shape))),

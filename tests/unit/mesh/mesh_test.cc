@@ -218,6 +218,62 @@ TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {
   EXPECT_LT(area, 1.02 * quarter);
 }
 
+// A fillet: the inner lower quarter of the torus's tube (ψ from π to 3π/2, where a boss of radius
+// R − r meets a plate at height −r) all the way round its axis, a band with two loops round the
+// axis.
+TEST(MeshTest, FilletTorusBandRoundItsAxisIsMeshedOnItsSurface) {
+  const Eigen::Vector3d center(0, 0, 0), axis(0, 0, 1);
+  const double major = 0.9, minor = 0.3;
+  const testing::LabeledCloud full = testing::SampleTorus(center, axis, major, minor, 60000, 7);
+  testing::LabeledCloud fillet;
+  for (size_t k = 0; k < full.size(); ++k) {
+    const Eigen::Vector3f& p = full.cloud.positions[k];
+    const double psi = std::atan2(p.z(), p.head<2>().norm() - major);  // in (−π, π]
+    if (psi > -M_PI / 2) continue;  // keeps (−π, −π/2]: ψ in [π, 3π/2)
+    fillet.cloud.positions.push_back(p);
+    fillet.true_normals.push_back(full.true_normals[k]);
+    fillet.true_sigma.push_back(full.true_sigma[k]);
+    fillet.label.push_back(0);
+    fillet.is_outlier.push_back(0);
+  }
+  const Truth t = boundary_test::Prepare(std::move(fillet),
+                                         {detect::Torus{center, axis, major, minor}}, 0.002, 8);
+  const MeshResult m = Mesh(t);
+  EXPECT_EQ(m.regions, 1u);
+  EXPECT_EQ(m.skipped_regions, 0u);
+  ASSERT_GT(m.mesh.faces.size(), 100u);
+  const MeshChecks& c = m.checks;
+  EXPECT_TRUE(c.edge_manifold);
+  EXPECT_TRUE(c.consistently_oriented);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.components, 1u);
+  auto torus_distance = [&](const Eigen::Vector3d& p) {
+    return std::abs(std::hypot(p.head<2>().norm() - major, p.z()) - minor);
+  };
+  double worst_vertex = 0.0, worst_centroid = 0.0, area = 0.0;
+  for (const auto& f : m.mesh.faces) {
+    const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = m.mesh.vertices[f[1]];
+    const Eigen::Vector3d& d = m.mesh.vertices[f[2]];
+    for (const Eigen::Vector3d* v : {&a, &b, &d})
+      worst_vertex = std::max(worst_vertex, torus_distance(*v));
+    worst_centroid = std::max(worst_centroid, torus_distance((a + b + d) / 3.0));
+    area += 0.5 * (b - a).cross(d - a).norm();
+    // On the fillet's quarter of the tube: inside the tube circle and below its plane.
+    const Eigen::Vector3d g = (a + b + d) / 3.0;
+    EXPECT_LT(g.head<2>().norm(), major + 0.05 * minor);
+    EXPECT_LT(g.z(), 0.05 * minor);
+  }
+  EXPECT_LT(worst_vertex, 0.01);
+  EXPECT_LT(worst_centroid, 0.02);
+  // 2π r ∫ (R + r cos ψ) dψ over [π, 3π/2] = 2π r (R π/2 − r), less the bands the loops leave at
+  // its two ends.
+  const double band = 2 * M_PI * minor * (major * M_PI / 2 - minor);
+  EXPECT_GT(area, 0.8 * band);
+  EXPECT_LT(area, 1.02 * band);
+}
+
 // Two unit squares meeting at a right angle along the y axis: the floor z = 0 (x ≥ 0) and the
 // wall x = 0 (z ≥ 0), with closed curves whose run along the shared edge is given (from y = 1 to
 // y = 0 as the floor holds it; the wall holds it reversed, as ShareRuns leaves them).
