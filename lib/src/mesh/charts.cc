@@ -81,6 +81,26 @@ Chart Chart::RoundTheAxis(const detect::Torus& torus, double tube_angle) {
   return c;
 }
 
+std::optional<Chart> Chart::CapOfTorus(const detect::Torus& torus, bool upper) {
+  const double big = torus.major_radius, small = torus.minor_radius;
+  if (!(small > big)) return std::nullopt;
+  Chart c;
+  c.type_ = detect::ShapeType::kTorus;
+  c.origin_ = torus.center;
+  c.axis_ = torus.axis.normalized();
+  c.radius_ = big;
+  c.minor_ = small;
+  c.periodic_ = true;
+  c.cap_ = true;
+  // The tube circle meets the axis at height ±h; its tangent there leans from the axis by the
+  // half-angle α of the pole's tangent cone, sin α = h / r.
+  const double h = std::sqrt(small * small - big * big);
+  c.pole_angle_ = (upper ? 1.0 : -1.0) * std::atan2(h, -big);
+  c.sine_ = h / small;
+  Frame(c.axis_, c.e1_, c.e2_);
+  return c;
+}
+
 Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
   const Eigen::Vector3d q = p - origin_;
   switch (type_) {
@@ -108,6 +128,7 @@ Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
       const Eigen::Vector3d w = q - radius_ * radial;
       const double psi = std::atan2(w.dot(axis_), w.dot(radial));
       if (round_the_axis_) return {theta, Wrap(psi, tube_angle_) - tube_angle_};
+      if (cap_) return {theta, minor_ * std::abs(Wrap(psi, pole_angle_) - pole_angle_)};
       return {psi, theta};
     }
     default:
@@ -115,15 +136,34 @@ Eigen::Vector2d Chart::Raw(const Eigen::Vector3d& p) const {
   }
 }
 
+Chart Chart::Polar() const {
+  Chart c = *this;
+  c.polar_ = true;
+  c.periodic_ = false;
+  return c;
+}
+
+// (angle about the axis, distance from the apex along the surface) in the development of a cone
+// whose half-angle has the sine sine_.
+Eigen::Vector2d Chart::Developed(const Eigen::Vector2d& raw) const {
+  const double beta = raw.x() * (polar_ ? 1.0 : sine_);
+  return {raw.y() * std::cos(beta), raw.y() * std::sin(beta)};
+}
+
+Eigen::Vector2d Chart::Undeveloped(const Eigen::Vector2d& xy, double angle_ref) const {
+  const double scale = polar_ ? 1.0 : sine_;
+  const double beta = Wrap(std::atan2(xy.y(), xy.x()), angle_ref * scale);
+  return {beta / scale, xy.norm()};
+}
+
 Eigen::Vector2d Chart::ToPlane(const Eigen::Vector2d& raw) const {
   switch (type_) {
     case detect::ShapeType::kCylinder:
       return {radius_ * raw.x(), raw.y()};
-    case detect::ShapeType::kCone: {
-      const double beta = raw.x() * sine_;
-      return {raw.y() * std::cos(beta), raw.y() * std::sin(beta)};
-    }
+    case detect::ShapeType::kCone:
+      return Developed(raw);
     case detect::ShapeType::kTorus:
+      if (cap_) return Developed(raw);
       if (round_the_axis_) return {band_radius_ * raw.x(), minor_ * raw.y()};
       return {minor_ * raw.x(), radius_ * raw.y()};
     default:
@@ -135,11 +175,10 @@ Eigen::Vector2d Chart::FromPlane(const Eigen::Vector2d& xy, double angle_ref) co
   switch (type_) {
     case detect::ShapeType::kCylinder:
       return {xy.x() / radius_, xy.y()};
-    case detect::ShapeType::kCone: {
-      const double beta = Wrap(std::atan2(xy.y(), xy.x()), angle_ref * sine_);
-      return {beta / sine_, xy.norm()};
-    }
+    case detect::ShapeType::kCone:
+      return Undeveloped(xy, angle_ref);
     case detect::ShapeType::kTorus:
+      if (cap_) return Undeveloped(xy, angle_ref);
       if (round_the_axis_) return {xy.x() / band_radius_, xy.y() / minor_};
       return {xy.x() / minor_, xy.y() / radius_};
     default:
@@ -165,8 +204,9 @@ Eigen::Vector3d Chart::ToSurface(const Eigen::Vector2d& raw) const {
       return origin_ + raw.y() * (cosine_ * axis_ +
                                   sine_ * (std::cos(raw.x()) * e1_ + std::sin(raw.x()) * e2_));
     case detect::ShapeType::kTorus: {
-      const double theta = round_the_axis_ ? raw.x() : raw.y();
-      const double psi = round_the_axis_ ? raw.y() + tube_angle_ : raw.x();
+      const double theta = round_the_axis_ || cap_ ? raw.x() : raw.y();
+      double psi = round_the_axis_ ? raw.y() + tube_angle_ : raw.x();
+      if (cap_) psi = pole_angle_ - std::copysign(raw.y() / minor_, pole_angle_);
       const Eigen::Vector3d radial = std::cos(theta) * e1_ + std::sin(theta) * e2_;
       return origin_ + radius_ * radial + minor_ * (std::cos(psi) * radial + std::sin(psi) * axis_);
     }

@@ -26,6 +26,9 @@ using Eigen::Vector3d;
 using internal::Chart;
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// Regions closing over a pole whose tangent cone's half-angle has a sine above this are meshed in
+// polar coordinates, below it in the development (see ShapeMesher::Run).
+constexpr double kPolarCapSine = 0.5;
 
 bool Less(const Vector3d& a, const Vector3d& b) {
   return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
@@ -292,12 +295,17 @@ Loop2 Unwrap(const Chart& chart, const Boundary& b) {
   return l;
 }
 
-// When a loop of a torus region goes once round the torus's axis (in `chart`, For's torus chart,
-// whose second coordinate is the angle about it), the region's middle tube angle, for
-// Chart::RoundTheAxis.
-std::optional<double> TubeAngleIfRoundTheAxis(const Chart& chart,
-                                              const std::vector<Boundary*>& boundaries) {
-  bool round = false;
+// How a torus region's loops go round the torus's axis, in `chart` (For's torus chart, whose
+// second coordinate is the angle about it): how many go round, their turns summed (the two loops
+// of a band turn opposite ways), and the region's middle tube angle.
+struct AxisLoops {
+  int round = 0;
+  int turns = 0;
+  double tube_angle = 0;
+};
+
+AxisLoops LoopsRoundTheAxis(const Chart& chart, const std::vector<Boundary*>& boundaries) {
+  AxisLoops out;
   Vector2d tube = Vector2d::Zero();
   for (const Boundary* b : boundaries) {
     double turn = 0.0;
@@ -307,10 +315,12 @@ std::optional<double> TubeAngleIfRoundTheAxis(const Chart& chart,
       turn += std::remainder(next - r.y(), kTwoPi);
       tube += Vector2d(std::cos(r.x()), std::sin(r.x()));
     }
-    round = round || std::abs(std::round(turn / kTwoPi)) >= 1.0;
+    const int turns = static_cast<int>(std::round(turn / kTwoPi));
+    out.round += turns != 0;
+    out.turns += turns;
   }
-  if (!round || tube.norm() < 1e-12) return std::nullopt;
-  return std::atan2(tube.y(), tube.x());
+  out.tube_angle = std::atan2(tube.y(), tube.x());
+  return out;
 }
 
 // Undoes the boundary's self-crossings in the plane the triangulation sees (see untangle.h),
@@ -416,8 +426,17 @@ struct ShapeMesher {
     }
     std::optional<Chart> chart = Chart::For(shape, direction);
     if (const auto* t = std::get_if<detect::Torus>(&shape); t && chart) {
-      if (std::optional<double> tube = TubeAngleIfRoundTheAxis(*chart, boundaries)) {
-        chart = Chart::RoundTheAxis(*t, *tube);
+      // Loops round the axis bound bands between them; an odd one out on a spindle torus closes
+      // over a pole. Which one its direction tells: a loop runs with its region on the left seen
+      // from outside, so round +axis (counter-clockwise seen from there) when it closes over the
+      // pole on that side.
+      const AxisLoops axis = LoopsRoundTheAxis(*chart, boundaries);
+      std::optional<Chart> cap;
+      if (axis.round % 2 == 1) cap = Chart::CapOfTorus(*t, axis.turns > 0);
+      if (cap) {
+        chart = cap;
+      } else if (axis.round > 0) {
+        chart = Chart::RoundTheAxis(*t, axis.tube_angle);
       }
     }
     if (!chart) {
@@ -434,6 +453,27 @@ struct ShapeMesher {
       Loop2 l = Unwrap(*chart, *b);
       if (l.winding == 0 && Untangle(*chart, l.raw, *b)) l = Unwrap(*chart, *b);
       loops.push_back(std::move(l));
+    }
+    // A region closing over a pole is a sector of the development whose two seam edges meet at
+    // the pole at 2π·sin α. Once that leaves the sector nearly closed round the pole (sin α above
+    // a half: a flat cone, a spindle torus's dome), the polar chart instead, where the loops are
+    // closed polygons round the pole, which is a vertex inside; lengths along the circles round
+    // it stretch by 1 / sin α, at most 2.
+    size_t round = 0;
+    for (const Loop2& l : loops) round += l.winding != 0;
+    if (round % 2 == 1 && chart->has_pole() && chart->pole_sine() > kPolarCapSine) {
+      const Chart polar = chart->Polar();
+      internal::Domain2 d;
+      std::vector<Vector3d> d3;
+      for (Boundary* b : boundaries) {
+        Loop2 l = Unwrap(polar, *b);
+        if (Untangle(polar, l.raw, *b)) l = Unwrap(polar, *b);
+        AddLoop(d, d3, polar, l, 0.0);
+      }
+      d.points.push_back(Vector2d::Zero());
+      d3.push_back(polar.ToSurface(Vector2d::Zero()));
+      Emit(polar, d, d3, 0.0, id);
+      return;
     }
     if (!chart->periodic()) {
       // Every loop in one domain: the parity of nesting decides what is inside.
@@ -491,15 +531,87 @@ struct ShapeMesher {
     }
     std::sort(winding.begin(), winding.end(),
               [](const Loop2* a, const Loop2* b) { return a->mean_height < b->mean_height; });
+    size_t first = 0;
     if (winding.size() % 2 == 1) {
-      Skip(absl::StrCat("shape ", id, ": a band with one loop (an open end or a cone's apex)"));
-      winding.pop_back();
+      if (chart->has_pole()) {  // the loop nearest the pole closes over it
+        AddCap(d, d3, *chart, *winding[0], theta0);
+        first = 1;
+      } else {
+        Skip(absl::StrCat("shape ", id, ": a band with one loop (an open end)"));
+        winding.pop_back();
+      }
     }
-    for (size_t w = 0; w + 1 < winding.size(); w += 2) {
+    for (size_t w = first; w + 1 < winding.size(); w += 2) {
       AddBand(d, d3, *chart, *winding[w], *winding[w + 1], theta0);
     }
     if (d.loops.empty()) return;
     Emit(*chart, d, d3, theta0 + std::numbers::pi, id);
+  }
+
+  // The region between a loop that winds round the axis and the pole as one polygon, a sector of
+  // the development: the pole, the seam out to the loop's vertex Q's copy 2π on, the loop back
+  // round to Q, the seam in to the pole. Seam points are placed once (in 3D) and shared by both
+  // copies of the seam.
+  void AddCap(internal::Domain2& d, std::vector<Vector3d>& d3, const Chart& chart,
+              const Loop2& loop, double theta0) {
+    const size_t n = loop.raw.size();
+    size_t q = 0;  // the loop's vertex nearest the pole, where the seam is shortest
+    for (size_t k = 1; k < n; ++k) {
+      if (loop.raw[k].y() < loop.raw[q].y()) q = k;
+    }
+    const Vector2d qr = loop.raw[q];
+    const int w = loop.winding;
+    const Vector2d pole(qr.x(), 0.0);
+    const int pieces = std::max(
+        1,
+        static_cast<int>(std::ceil((chart.ToPlane(qr) - chart.ToPlane(pole)).norm() / max_edge)));
+    std::vector<Vector2d> seam_raw;  // from the pole out, without its ends
+    std::vector<Vector3d> seam_3d;
+    for (int m = 1; m < pieces; ++m) {
+      seam_raw.push_back(pole + (qr - pole) * (static_cast<double>(m) / pieces));
+      seam_3d.push_back(chart.ToSurface(seam_raw.back()));
+    }
+    std::vector<Vector2d> raw = {pole};
+    std::vector<Vector3d> pts = {chart.ToSurface(pole)};
+    const Vector2d shift(kTwoPi * w, 0);
+    for (size_t m = 0; m < seam_raw.size(); ++m) {
+      raw.push_back(seam_raw[m] + shift);
+      pts.push_back(seam_3d[m]);
+    }
+    // The loop from Q's copy back round to Q, against its own direction, unwrapped continuously.
+    for (size_t k = 0; k <= n; ++k) {
+      const size_t i = (q + n - k) % n;
+      double a = qr.x() + kTwoPi * w;
+      if (k == n) {
+        a = qr.x();
+      } else if (k > 0) {
+        a = loop.raw[i].x() + kTwoPi * std::round((raw.back().x() - loop.raw[i].x()) / kTwoPi);
+      }
+      raw.push_back({a, loop.raw[i].y()});
+      pts.push_back(loop.points[i]);
+    }
+    for (size_t m = seam_raw.size(); m-- > 0;) {
+      raw.push_back(seam_raw[m]);
+      pts.push_back(seam_3d[m]);
+    }
+    AddPolygon(d, d3, chart, raw, pts, theta0);
+  }
+
+  // The polygon of raw coordinates `raw` (3D `pts`), shifted into the window [θ0, θ0 + 2π) the
+  // patches and holes were shifted into.
+  void AddPolygon(internal::Domain2& d, std::vector<Vector3d>& d3, const Chart& chart,
+                  const std::vector<Vector2d>& raw, const std::vector<Vector3d>& pts,
+                  double theta0) {
+    double lowest = raw[0].x();
+    for (const Vector2d& r : raw) lowest = std::min(lowest, r.x());
+    const double into = kTwoPi * std::round((theta0 - lowest) / kTwoPi);
+    std::vector<int> idx;
+    for (size_t k = 0; k < raw.size(); ++k) {
+      idx.push_back(static_cast<int>(d.points.size()));
+      d.points.push_back(chart.ToPlane(raw[k] + Vector2d(into, 0)));
+      d3.push_back(pts[k]);
+    }
+    d.loops.push_back(std::move(idx));
   }
 
   // The band between two loops that wind round the axis as one polygon: lower loop from its
@@ -574,17 +686,7 @@ struct ShapeMesher {
       raw.push_back(seam_raw[m]);
       pts.push_back(seam_3d[m]);
     }
-    // Into the window [θ0, θ0 + 2π) the patches and holes were shifted into.
-    double lowest = raw[0].x();
-    for (const Vector2d& r : raw) lowest = std::min(lowest, r.x());
-    const double into = kTwoPi * std::round((theta0 - lowest) / kTwoPi);
-    std::vector<int> idx;
-    for (size_t k = 0; k < raw.size(); ++k) {
-      idx.push_back(static_cast<int>(d.points.size()));
-      d.points.push_back(chart.ToPlane(raw[k] + Vector2d(into, 0)));
-      d3.push_back(pts[k]);
-    }
-    d.loops.push_back(std::move(idx));
+    AddPolygon(d, d3, chart, raw, pts, theta0);
   }
 
   void Emit(const Chart& chart, const internal::Domain2& d, const std::vector<Vector3d>& d3,
@@ -612,8 +714,7 @@ double EdgeLength(const detect::Shape& shape, const std::vector<const optimize::
     for (const optimize::Curve* c : curves) {
       for (const Vector3d& p : c->points) {
         const double l = (p - k->apex).norm();
-        rho = std::min(
-            rho, std::max(l * std::tan(k->half_angle) * std::cos(k->half_angle), 1e-3 * flat));
+        rho = std::min(rho, std::max(l * std::tan(k->half_angle) * std::cos(k->half_angle), 1e-3 * flat));
       }
     }
   }

@@ -274,6 +274,118 @@ TEST(MeshTest, FilletTorusBandRoundItsAxisIsMeshedOnItsSurface) {
   EXPECT_LT(area, 1.02 * band);
 }
 
+// A dome: the part of a spindle torus (minor radius above the major) above its equator, closing
+// over the point where the tube meets the axis, a cap with one loop round the axis.
+TEST(MeshTest, SpindleTorusCapIsClosedOverItsPole) {
+  const Eigen::Vector3d center(0, 0, 0), axis(0, 0, 1);
+  const double major = 0.3, minor = 0.6;
+  const testing::LabeledCloud full = testing::SampleTorus(center, axis, major, minor, 60000, 9);
+  testing::LabeledCloud dome;
+  const double pole = std::atan2(std::sqrt(minor * minor - major * major), -major);
+  for (size_t k = 0; k < full.size(); ++k) {
+    const Eigen::Vector3f& p = full.cloud.positions[k];
+    // The outer sheet above the equator: tube angle in [0, pole), the pole's own angle.
+    const double psi = std::atan2(p.z(), p.head<2>().norm() - major);
+    if (psi < 0.0 || psi >= pole) continue;
+    dome.cloud.positions.push_back(p);
+    dome.true_normals.push_back(full.true_normals[k]);
+    dome.true_sigma.push_back(full.true_sigma[k]);
+    dome.label.push_back(0);
+    dome.is_outlier.push_back(0);
+  }
+  const Truth t = boundary_test::Prepare(std::move(dome),
+                                         {detect::Torus{center, axis, major, minor}}, 0.002, 10);
+  const MeshResult m = Mesh(t);
+  EXPECT_EQ(m.regions, 1u);
+  EXPECT_EQ(m.skipped_regions, 0u);
+  ASSERT_GT(m.mesh.faces.size(), 100u);
+  const MeshChecks& c = m.checks;
+  EXPECT_TRUE(c.edge_manifold);
+  EXPECT_TRUE(c.vertex_manifold);
+  EXPECT_TRUE(c.consistently_oriented);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.components, 1u);
+  auto torus_distance = [&](const Eigen::Vector3d& p) {
+    return std::abs(std::hypot(p.head<2>().norm() - major, p.z()) - minor);
+  };
+  double worst_vertex = 0.0, worst_centroid = 0.0, area = 0.0;
+  for (const auto& f : m.mesh.faces) {
+    const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = m.mesh.vertices[f[1]];
+    const Eigen::Vector3d& d = m.mesh.vertices[f[2]];
+    for (const Eigen::Vector3d* v : {&a, &b, &d})
+      worst_vertex = std::max(worst_vertex, torus_distance(*v));
+    worst_centroid = std::max(worst_centroid, torus_distance((a + b + d) / 3.0));
+    area += 0.5 * (b - a).cross(d - a).norm();
+    EXPECT_GT(((a + b + d) / 3.0).z(), -0.05 * minor);  // above the equator
+  }
+  EXPECT_LT(worst_vertex, 0.01);
+  EXPECT_LT(worst_centroid, 0.02);
+  // 2π r ∫ (R + r cos ψ) dψ over [0, pole], less the band the loop leaves at the equator.
+  const double cap = 2 * M_PI * minor * (major * pole + minor * std::sin(pole));
+  EXPECT_GT(area, 0.85 * cap);
+  EXPECT_LT(area, 1.02 * cap);
+}
+
+// A cone's tip, closed over its apex: a sharp one in its development (a sector), a flat one in
+// polar coordinates about the apex.
+class ConeTipTest : public ::testing::TestWithParam<double /*half-angle, degrees*/> {};
+
+TEST_P(ConeTipTest, IsClosedOverItsApex) {
+  const double alpha = GetParam() * M_PI / 180.0;
+  const Eigen::Vector3d apex(0, 0, 1), axis(0, 0, -1);
+  const double slant = 1.0;  // the generators' length from the apex
+  const Truth t =
+      boundary_test::Prepare(testing::SampleCone(apex, axis, alpha, 0.0, slant, 30000, 11),
+                             {detect::Cone{apex, axis, alpha}}, 0.002, 12);
+  const MeshResult m = Mesh(t);
+  EXPECT_EQ(m.regions, 1u);
+  EXPECT_EQ(m.skipped_regions, 0u);
+  ASSERT_GT(m.mesh.faces.size(), 50u);
+  const MeshChecks& c = m.checks;
+  EXPECT_TRUE(c.edge_manifold);
+  EXPECT_TRUE(c.vertex_manifold);
+  EXPECT_TRUE(c.consistently_oriented);
+  EXPECT_EQ(c.self_intersections, 0u);
+  EXPECT_EQ(c.degenerate_faces, 0u);
+  EXPECT_EQ(c.components, 1u);
+  // On the cone, its apex a vertex; open only along the base.
+  auto cone_distance = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p - apex;
+    const double h = q.dot(axis), r = (q - h * axis).norm();
+    return std::abs(r * std::cos(alpha) - h * std::sin(alpha));
+  };
+  double worst_vertex = 0.0, nearest_apex = 1.0, area = 0.0, lowest_open = 1.0;
+  for (const Eigen::Vector3d& v : m.mesh.vertices) {
+    worst_vertex = std::max(worst_vertex, cone_distance(v));
+    nearest_apex = std::min(nearest_apex, (v - apex).norm());
+  }
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& f : m.mesh.faces) {
+    const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
+    area += 0.5 * (m.mesh.vertices[f[1]] - a).cross(m.mesh.vertices[f[2]] - a).norm();
+    for (int e = 0; e < 3; ++e) {
+      ++edges[std::minmax(f[e], f[(e + 1) % 3])];
+    }
+  }
+  for (const auto& [e, n] : edges) {
+    if (n != 1) continue;
+    for (int v : {e.first, e.second}) {
+      lowest_open = std::min(lowest_open, (m.mesh.vertices[v] - apex).norm());
+    }
+  }
+  EXPECT_LT(worst_vertex, 0.01);
+  EXPECT_LT(nearest_apex, 1e-9);
+  EXPECT_GT(lowest_open, 0.8 * slant);
+  // π r L of the whole cone (r = L sin α), less the band the loop leaves at its base.
+  const double lateral = M_PI * slant * slant * std::sin(alpha);
+  EXPECT_GT(area, 0.85 * lateral);
+  EXPECT_LT(area, 1.02 * lateral);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharpAndFlat, ConeTipTest, ::testing::Values(20.0, 70.0));
+
 // Two unit squares meeting at a right angle along the y axis: the floor z = 0 (x ≥ 0) and the
 // wall x = 0 (z ≥ 0), with closed curves whose run along the shared edge is given (from y = 1 to
 // y = 0 as the floor holds it; the wall holds it reversed, as ShareRuns leaves them).
