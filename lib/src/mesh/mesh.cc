@@ -701,7 +701,8 @@ struct ShapeMesher {
 };
 
 // The edge length on a shape: the flat bound, and √(8ρδ) for its smallest radius of curvature ρ
-// (a cone's at the loop point nearest its apex).
+// (a cone's at the loop point nearest its apex: l·tan α at distance l from it, across the
+// generators; along them it is flat).
 double EdgeLength(const detect::Shape& shape, const std::vector<const optimize::Curve*>& curves,
                   double flat, double delta) {
   double rho = std::numeric_limits<double>::infinity();
@@ -714,7 +715,7 @@ double EdgeLength(const detect::Shape& shape, const std::vector<const optimize::
     for (const optimize::Curve* c : curves) {
       for (const Vector3d& p : c->points) {
         const double l = (p - k->apex).norm();
-        rho = std::min(rho, std::max(l * std::tan(k->half_angle) * std::cos(k->half_angle), 1e-3 * flat));
+        rho = std::min(rho, std::max(l * std::tan(k->half_angle), 1e-3 * flat));
       }
     }
   }
