@@ -548,53 +548,16 @@ struct ShapeMesher {
     Emit(*chart, d, d3, theta0 + std::numbers::pi, id);
   }
 
-  // The region between a loop that winds round the axis and the pole as one polygon, a sector of
-  // the development: the pole, the seam out to the loop's vertex Q's copy 2π on, the loop back
-  // round to Q, the seam in to the pole. Seam points are placed once (in 3D) and shared by both
-  // copies of the seam.
+  // The region between a loop that winds round the axis and the pole: the band between the loop
+  // and the pole taken as a loop of one point (the same point at every angle), winding the other
+  // way — in the development, a sector.
   void AddCap(internal::Domain2& d, std::vector<Vector3d>& d3, const Chart& chart,
               const Loop2& loop, double theta0) {
-    const size_t n = loop.raw.size();
-    size_t q = 0;  // the loop's vertex nearest the pole, where the seam is shortest
-    for (size_t k = 1; k < n; ++k) {
-      if (loop.raw[k].y() < loop.raw[q].y()) q = k;
-    }
-    const Vector2d qr = loop.raw[q];
-    const int w = loop.winding;
-    const Vector2d pole(qr.x(), 0.0);
-    const int pieces = std::max(
-        1,
-        static_cast<int>(std::ceil((chart.ToPlane(qr) - chart.ToPlane(pole)).norm() / max_edge)));
-    std::vector<Vector2d> seam_raw;  // from the pole out, without its ends
-    std::vector<Vector3d> seam_3d;
-    for (int m = 1; m < pieces; ++m) {
-      seam_raw.push_back(pole + (qr - pole) * (static_cast<double>(m) / pieces));
-      seam_3d.push_back(chart.ToSurface(seam_raw.back()));
-    }
-    std::vector<Vector2d> raw = {pole};
-    std::vector<Vector3d> pts = {chart.ToSurface(pole)};
-    const Vector2d shift(kTwoPi * w, 0);
-    for (size_t m = 0; m < seam_raw.size(); ++m) {
-      raw.push_back(seam_raw[m] + shift);
-      pts.push_back(seam_3d[m]);
-    }
-    // The loop from Q's copy back round to Q, against its own direction, unwrapped continuously.
-    for (size_t k = 0; k <= n; ++k) {
-      const size_t i = (q + n - k) % n;
-      double a = qr.x() + kTwoPi * w;
-      if (k == n) {
-        a = qr.x();
-      } else if (k > 0) {
-        a = loop.raw[i].x() + kTwoPi * std::round((raw.back().x() - loop.raw[i].x()) / kTwoPi);
-      }
-      raw.push_back({a, loop.raw[i].y()});
-      pts.push_back(loop.points[i]);
-    }
-    for (size_t m = seam_raw.size(); m-- > 0;) {
-      raw.push_back(seam_raw[m]);
-      pts.push_back(seam_3d[m]);
-    }
-    AddPolygon(d, d3, chart, raw, pts, theta0);
+    Loop2 pole;
+    pole.raw = {Vector2d(loop.raw[0].x(), 0.0)};
+    pole.points = {chart.ToSurface(pole.raw[0])};
+    pole.winding = -loop.winding;
+    AddBand(d, d3, chart, pole, loop, theta0);
   }
 
   // The polygon of raw coordinates `raw` (3D `pts`), shifted into the window [θ0, θ0 + 2π) the

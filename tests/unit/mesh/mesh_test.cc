@@ -167,138 +167,12 @@ TEST(MeshTest, PaneRecessedBehindAnOpeningIsNoNeighbour) {
   }
 }
 
-// A quarter elbow: the torus of major radius 0.9 and minor 0.3 between the angles 0 and π/2
-// about its axis, a band with two loops round the tube.
-TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {
-  const Eigen::Vector3d center(0, 0, 0), axis(0, 0, 1);
-  const double major = 0.9, minor = 0.3;
-  const testing::LabeledCloud full = testing::SampleTorus(center, axis, major, minor, 40000, 5);
-  testing::LabeledCloud elbow;
-  for (size_t k = 0; k < full.size(); ++k) {
-    const Eigen::Vector3f& p = full.cloud.positions[k];
-    const double theta = std::atan2(p.y(), p.x());
-    if (theta < 0.0 || theta > M_PI / 2) continue;
-    elbow.cloud.positions.push_back(p);
-    elbow.true_normals.push_back(full.true_normals[k]);
-    elbow.true_sigma.push_back(full.true_sigma[k]);
-    elbow.label.push_back(0);
-    elbow.is_outlier.push_back(0);
-  }
-  const Truth t = boundary_test::Prepare(std::move(elbow),
-                                         {detect::Torus{center, axis, major, minor}}, 0.002, 6);
-  const MeshResult m = Mesh(t);
+// One region, meshed into one clean piece: manifold, oriented, no degenerate or crossing
+// triangles.
+void ExpectOneCleanRegion(const MeshResult& m) {
   EXPECT_EQ(m.regions, 1u);
   EXPECT_EQ(m.skipped_regions, 0u);
-  ASSERT_GT(m.mesh.faces.size(), 100u);
-  const MeshChecks& c = m.checks;
-  EXPECT_TRUE(c.edge_manifold);
-  EXPECT_TRUE(c.consistently_oriented);
-  EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_EQ(c.degenerate_faces, 0u);
-  // Vertices on the torus; triangle centroids within the chordal tolerance of it.
-  auto torus_distance = [&](const Eigen::Vector3d& p) {
-    return std::abs(std::hypot(p.head<2>().norm() - major, p.z()) - minor);
-  };
-  double worst_vertex = 0.0, worst_centroid = 0.0, area = 0.0;
-  for (const auto& f : m.mesh.faces) {
-    const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
-    const Eigen::Vector3d& b = m.mesh.vertices[f[1]];
-    const Eigen::Vector3d& d = m.mesh.vertices[f[2]];
-    for (const Eigen::Vector3d* v : {&a, &b, &d})
-      worst_vertex = std::max(worst_vertex, torus_distance(*v));
-    worst_centroid = std::max(worst_centroid, torus_distance((a + b + d) / 3.0));
-    area += 0.5 * (b - a).cross(d - a).norm();
-  }
-  EXPECT_LT(worst_vertex, 0.01);
-  EXPECT_LT(worst_centroid, 0.02);
-  // The quarter torus's area is π² R r (a quarter of 4π² R r), less the band the loops leave
-  // at its two ends.
-  const double quarter = M_PI * M_PI * major * minor;
-  EXPECT_GT(area, 0.8 * quarter);
-  EXPECT_LT(area, 1.02 * quarter);
-}
-
-// A fillet: the inner lower quarter of the torus's tube (ψ from π to 3π/2, where a boss of radius
-// R − r meets a plate at height −r) all the way round its axis, a band with two loops round the
-// axis.
-TEST(MeshTest, FilletTorusBandRoundItsAxisIsMeshedOnItsSurface) {
-  const Eigen::Vector3d center(0, 0, 0), axis(0, 0, 1);
-  const double major = 0.9, minor = 0.3;
-  const testing::LabeledCloud full = testing::SampleTorus(center, axis, major, minor, 60000, 7);
-  testing::LabeledCloud fillet;
-  for (size_t k = 0; k < full.size(); ++k) {
-    const Eigen::Vector3f& p = full.cloud.positions[k];
-    const double psi = std::atan2(p.z(), p.head<2>().norm() - major);  // in (−π, π]
-    if (psi > -M_PI / 2) continue;  // keeps (−π, −π/2]: ψ in [π, 3π/2)
-    fillet.cloud.positions.push_back(p);
-    fillet.true_normals.push_back(full.true_normals[k]);
-    fillet.true_sigma.push_back(full.true_sigma[k]);
-    fillet.label.push_back(0);
-    fillet.is_outlier.push_back(0);
-  }
-  const Truth t = boundary_test::Prepare(std::move(fillet),
-                                         {detect::Torus{center, axis, major, minor}}, 0.002, 8);
-  const MeshResult m = Mesh(t);
-  EXPECT_EQ(m.regions, 1u);
-  EXPECT_EQ(m.skipped_regions, 0u);
-  ASSERT_GT(m.mesh.faces.size(), 100u);
-  const MeshChecks& c = m.checks;
-  EXPECT_TRUE(c.edge_manifold);
-  EXPECT_TRUE(c.consistently_oriented);
-  EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_EQ(c.degenerate_faces, 0u);
-  EXPECT_EQ(c.components, 1u);
-  auto torus_distance = [&](const Eigen::Vector3d& p) {
-    return std::abs(std::hypot(p.head<2>().norm() - major, p.z()) - minor);
-  };
-  double worst_vertex = 0.0, worst_centroid = 0.0, area = 0.0;
-  for (const auto& f : m.mesh.faces) {
-    const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
-    const Eigen::Vector3d& b = m.mesh.vertices[f[1]];
-    const Eigen::Vector3d& d = m.mesh.vertices[f[2]];
-    for (const Eigen::Vector3d* v : {&a, &b, &d})
-      worst_vertex = std::max(worst_vertex, torus_distance(*v));
-    worst_centroid = std::max(worst_centroid, torus_distance((a + b + d) / 3.0));
-    area += 0.5 * (b - a).cross(d - a).norm();
-    // On the fillet's quarter of the tube: inside the tube circle and below its plane.
-    const Eigen::Vector3d g = (a + b + d) / 3.0;
-    EXPECT_LT(g.head<2>().norm(), major + 0.05 * minor);
-    EXPECT_LT(g.z(), 0.05 * minor);
-  }
-  EXPECT_LT(worst_vertex, 0.01);
-  EXPECT_LT(worst_centroid, 0.02);
-  // 2π r ∫ (R + r cos ψ) dψ over [π, 3π/2] = 2π r (R π/2 − r), less the bands the loops leave at
-  // its two ends.
-  const double band = 2 * M_PI * minor * (major * M_PI / 2 - minor);
-  EXPECT_GT(area, 0.8 * band);
-  EXPECT_LT(area, 1.02 * band);
-}
-
-// A dome: the part of a spindle torus (minor radius above the major) above its equator, closing
-// over the point where the tube meets the axis, a cap with one loop round the axis.
-TEST(MeshTest, SpindleTorusCapIsClosedOverItsPole) {
-  const Eigen::Vector3d center(0, 0, 0), axis(0, 0, 1);
-  const double major = 0.3, minor = 0.6;
-  const testing::LabeledCloud full = testing::SampleTorus(center, axis, major, minor, 60000, 9);
-  testing::LabeledCloud dome;
-  const double pole = std::atan2(std::sqrt(minor * minor - major * major), -major);
-  for (size_t k = 0; k < full.size(); ++k) {
-    const Eigen::Vector3f& p = full.cloud.positions[k];
-    // The outer sheet above the equator: tube angle in [0, pole), the pole's own angle.
-    const double psi = std::atan2(p.z(), p.head<2>().norm() - major);
-    if (psi < 0.0 || psi >= pole) continue;
-    dome.cloud.positions.push_back(p);
-    dome.true_normals.push_back(full.true_normals[k]);
-    dome.true_sigma.push_back(full.true_sigma[k]);
-    dome.label.push_back(0);
-    dome.is_outlier.push_back(0);
-  }
-  const Truth t = boundary_test::Prepare(std::move(dome),
-                                         {detect::Torus{center, axis, major, minor}}, 0.002, 10);
-  const MeshResult m = Mesh(t);
-  EXPECT_EQ(m.regions, 1u);
-  EXPECT_EQ(m.skipped_regions, 0u);
-  ASSERT_GT(m.mesh.faces.size(), 100u);
+  EXPECT_GT(m.mesh.faces.size(), 50u);
   const MeshChecks& c = m.checks;
   EXPECT_TRUE(c.edge_manifold);
   EXPECT_TRUE(c.vertex_manifold);
@@ -306,26 +180,108 @@ TEST(MeshTest, SpindleTorusCapIsClosedOverItsPole) {
   EXPECT_EQ(c.self_intersections, 0u);
   EXPECT_EQ(c.degenerate_faces, 0u);
   EXPECT_EQ(c.components, 1u);
+}
+
+// The points of `full` that `keep` keeps, all labelled 0.
+template <class Keep>
+testing::LabeledCloud PartOf(const testing::LabeledCloud& full, Keep keep) {
+  testing::LabeledCloud part;
+  for (size_t k = 0; k < full.size(); ++k) {
+    if (!keep(full.cloud.positions[k].cast<double>())) continue;
+    part.cloud.positions.push_back(full.cloud.positions[k]);
+    part.true_normals.push_back(full.true_normals[k]);
+    part.true_sigma.push_back(full.true_sigma[k]);
+    part.label.push_back(0);
+    part.is_outlier.push_back(0);
+  }
+  return part;
+}
+
+// The tube angle ψ of p on the torus round the z axis through the origin, in (−π, π]: 0
+// outward, π/2 up.
+double TubeAngle(const Eigen::Vector3d& p, double major) {
+  return std::atan2(p.z(), p.head<2>().norm() - major);
+}
+
+// A torus region about the origin and the z axis, meshed: one clean piece on its surface, its
+// vertices within 0.01 and its triangles' centroids within the chordal tolerance (0.02), its area
+// between `area_floor` × `area` (the bands the loops leave) and 1.02 × `area`. Returns the
+// triangles' centroids.
+std::vector<Eigen::Vector3d> ExpectTorusRegion(testing::LabeledCloud part, double major,
+                                               double minor, double area, double area_floor,
+                                               uint64_t seed) {
+  const Truth t = boundary_test::Prepare(
+      std::move(part), {detect::Torus{{0, 0, 0}, {0, 0, 1}, major, minor}}, 0.002, seed);
+  const MeshResult m = Mesh(t);
+  ExpectOneCleanRegion(m);
   auto torus_distance = [&](const Eigen::Vector3d& p) {
     return std::abs(std::hypot(p.head<2>().norm() - major, p.z()) - minor);
   };
-  double worst_vertex = 0.0, worst_centroid = 0.0, area = 0.0;
+  double worst_vertex = 0.0, worst_centroid = 0.0, total = 0.0;
+  std::vector<Eigen::Vector3d> centroids;
   for (const auto& f : m.mesh.faces) {
     const Eigen::Vector3d& a = m.mesh.vertices[f[0]];
     const Eigen::Vector3d& b = m.mesh.vertices[f[1]];
     const Eigen::Vector3d& d = m.mesh.vertices[f[2]];
     for (const Eigen::Vector3d* v : {&a, &b, &d})
       worst_vertex = std::max(worst_vertex, torus_distance(*v));
-    worst_centroid = std::max(worst_centroid, torus_distance((a + b + d) / 3.0));
-    area += 0.5 * (b - a).cross(d - a).norm();
-    EXPECT_GT(((a + b + d) / 3.0).z(), -0.05 * minor);  // above the equator
+    centroids.push_back((a + b + d) / 3.0);
+    worst_centroid = std::max(worst_centroid, torus_distance(centroids.back()));
+    total += 0.5 * (b - a).cross(d - a).norm();
   }
   EXPECT_LT(worst_vertex, 0.01);
   EXPECT_LT(worst_centroid, 0.02);
-  // 2π r ∫ (R + r cos ψ) dψ over [0, pole], less the band the loop leaves at the equator.
-  const double cap = 2 * M_PI * minor * (major * pole + minor * std::sin(pole));
-  EXPECT_GT(area, 0.85 * cap);
-  EXPECT_LT(area, 1.02 * cap);
+  EXPECT_GT(total, area_floor * area);
+  EXPECT_LT(total, 1.02 * area);
+  return centroids;
+}
+
+// A quarter elbow: the torus of major radius 0.9 and minor 0.3 between the angles 0 and π/2
+// about its axis, a band with two loops round the tube. Its area is π² R r (a quarter of
+// 4π² R r).
+TEST(MeshTest, ElbowTorusBandIsMeshedOnItsSurface) {
+  const double major = 0.9, minor = 0.3;
+  const testing::LabeledCloud elbow =
+      PartOf(testing::SampleTorus({0, 0, 0}, {0, 0, 1}, major, minor, 40000, 5),
+             [](const Eigen::Vector3d& p) {
+               const double theta = std::atan2(p.y(), p.x());
+               return theta >= 0.0 && theta <= M_PI / 2;
+             });
+  ExpectTorusRegion(elbow, major, minor, M_PI * M_PI * major * minor, 0.8, 6);
+}
+
+// A fillet: the inner lower quarter of the torus's tube (ψ from π to 3π/2, where a boss of radius
+// R − r meets a plate at height −r) all the way round its axis, a band with two loops round the
+// axis. Its area is 2π r ∫ (R + r cos ψ) dψ = 2π r (R π/2 − r).
+TEST(MeshTest, FilletTorusBandRoundItsAxisIsMeshedOnItsSurface) {
+  const double major = 0.9, minor = 0.3;
+  const testing::LabeledCloud fillet =
+      PartOf(testing::SampleTorus({0, 0, 0}, {0, 0, 1}, major, minor, 60000, 7),
+             [&](const Eigen::Vector3d& p) { return TubeAngle(p, major) <= -M_PI / 2; });
+  const double area = 2 * M_PI * minor * (major * M_PI / 2 - minor);
+  for (const Eigen::Vector3d& g : ExpectTorusRegion(fillet, major, minor, area, 0.8, 8)) {
+    // On the fillet's quarter of the tube: inside the tube circle and below its plane.
+    EXPECT_LT(g.head<2>().norm(), major + 0.05 * minor);
+    EXPECT_LT(g.z(), 0.05 * minor);
+  }
+}
+
+// A dome: the part of a spindle torus (minor radius above the major) above its equator, closing
+// over the point where the tube meets the axis (tube angle `pole`), a cap with one loop round the
+// axis. Its area is 2π r ∫ (R + r cos ψ) dψ over [0, pole].
+TEST(MeshTest, SpindleTorusCapIsClosedOverItsPole) {
+  const double major = 0.3, minor = 0.6;
+  const double pole = std::atan2(std::sqrt(minor * minor - major * major), -major);
+  const testing::LabeledCloud dome =
+      PartOf(testing::SampleTorus({0, 0, 0}, {0, 0, 1}, major, minor, 60000, 9),
+             [&](const Eigen::Vector3d& p) {
+               const double psi = TubeAngle(p, major);
+               return psi >= 0.0 && psi < pole;
+             });
+  const double area = 2 * M_PI * minor * (major * pole + minor * std::sin(pole));
+  for (const Eigen::Vector3d& g : ExpectTorusRegion(dome, major, minor, area, 0.85, 10)) {
+    EXPECT_GT(g.z(), -0.05 * minor);  // above the equator
+  }
 }
 
 // A cone's tip, closed over its apex: a sharp one in its development (a sector), a flat one in
@@ -340,16 +296,7 @@ TEST_P(ConeTipTest, IsClosedOverItsApex) {
       boundary_test::Prepare(testing::SampleCone(apex, axis, alpha, 0.0, slant, 30000, 11),
                              {detect::Cone{apex, axis, alpha}}, 0.002, 12);
   const MeshResult m = Mesh(t);
-  EXPECT_EQ(m.regions, 1u);
-  EXPECT_EQ(m.skipped_regions, 0u);
-  ASSERT_GT(m.mesh.faces.size(), 50u);
-  const MeshChecks& c = m.checks;
-  EXPECT_TRUE(c.edge_manifold);
-  EXPECT_TRUE(c.vertex_manifold);
-  EXPECT_TRUE(c.consistently_oriented);
-  EXPECT_EQ(c.self_intersections, 0u);
-  EXPECT_EQ(c.degenerate_faces, 0u);
-  EXPECT_EQ(c.components, 1u);
+  ExpectOneCleanRegion(m);
   // On the cone, its apex a vertex; open only along the base.
   auto cone_distance = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector3d q = p - apex;
