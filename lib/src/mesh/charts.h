@@ -8,7 +8,9 @@
 // goes all the way round the axis — a fillet round a boss — gets the chart with the roles swapped
 // (RoundTheAxis); one that does both, a whole ring, is not supported. A region that closes over a
 // pole — a cone's apex, or the point where a spindle torus (minor radius above the major) meets its
-// axis — is meshed in the development of the pole's tangent cone (the cone's own; CapOfTorus).
+// axis — is meshed in the development of the pole's tangent cone (the cone's own; CapOfTorus), or,
+// where that development is a sector nearly closed round the pole, in polar coordinates about it
+// (Polar).
 #ifndef PRIMESH_SRC_MESH_CHARTS_H_
 #define PRIMESH_SRC_MESH_CHARTS_H_
 

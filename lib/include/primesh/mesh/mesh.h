@@ -1,7 +1,8 @@
 // Paper §2.5: one stitched triangle mesh built from the shapes and their optimised curves alone
 // (never from the raw points, so the scan's noise does not show in it). Each bounded region of a
-// shape — an outer loop with its holes, or the band between two loops that wind round a cylinder
-// or cone — is triangulated in the shape's own 2D chart by a constrained Delaunay triangulation
+// shape — an outer loop with its holes, the band between two loops that wind round a cylinder,
+// cone or torus, or the cap between such a loop and a cone's apex or a spindle torus's pole — is
+// triangulated in the shape's own 2D chart by a constrained Delaunay triangulation
 // with Delaunay refinement (CGAL), the loops as constraints (a loop that noise twisted across
 // itself untangled first), and mapped back onto the shape.
 // Curve points keep their exact 3D positions, and a run of intersection points two shapes share is
