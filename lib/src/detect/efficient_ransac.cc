@@ -206,6 +206,9 @@ class Detector {
     }
     // The scoring reads the points in this order: a copy in it reads memory in sequence, not at
     // random over the whole working set (scoring is most of the search on a large scan).
+    shuffled_at_.resize(ws_.size());
+    shuffled_assigned_.assign(ws_.size(), 0);
+    for (uint32_t j = 0; j < ws_.size(); ++j) shuffled_at_[permutation_[j]] = j;
     for (uint32_t i : permutation_) {
       shuffled_.position.push_back(ws_.position[i]);
       shuffled_.normal.push_back(ws_.normal[i]);
@@ -226,7 +229,7 @@ class Detector {
     std::visit(
         [&](const auto& shape) {
           for (size_t j = subset_begin_[c.subsets]; j < subset_begin_[c.subsets + 1]; ++j) {
-            if (assigned_[permutation_[j]]) continue;
+            if (shuffled_assigned_[j]) continue;
             ++c.tested;
             c.hits += shuffled_.SupportWeight(shape, static_cast<uint32_t>(j));
           }
@@ -332,10 +335,12 @@ class Detector {
   bool enabled_[kShapeTypeCount] = {};
   int max_minimal_ = 0;
   std::vector<uint32_t> permutation_;
+  std::vector<uint32_t> shuffled_at_;  // the inverse of permutation_
   // The working set's position, normal, tolerance and min_normal_cos in permutation_'s order.
   internal::WorkingSet shuffled_;
   std::vector<size_t> subset_begin_;
   std::vector<uint8_t> assigned_;
+  std::vector<uint8_t> shuffled_assigned_;  // assigned_ in permutation_'s order
   std::vector<int32_t> label_;
   size_t remaining_;
   double level_weight_[kLevels + 1];
@@ -717,7 +722,7 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
 }
 
 absl::Status Detector::Take(std::span<const uint32_t> points) {
-  for (uint32_t i : points) assigned_[i] = 1;
+  for (uint32_t i : points) assigned_[i] = shuffled_assigned_[shuffled_at_[i]] = 1;
   remaining_ -= points.size();
   // Scores of the other candidates counted points that are now taken: evaluate them afresh.
   for (Candidate& c : candidates_) c.subsets = c.hits = c.tested = 0;
