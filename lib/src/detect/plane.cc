@@ -26,12 +26,6 @@ bool AllFinite(std::span<const Eigen::Vector3d> points) {
 
 }  // namespace
 
-double SignedDistance(const Plane& s, const Eigen::Vector3d& p) { return s.normal.dot(p) + s.d; }
-
-double Distance(const Plane& s, const Eigen::Vector3d& p) { return std::abs(SignedDistance(s, p)); }
-
-Eigen::Vector3d NormalAt(const Plane& s, const Eigen::Vector3d&) { return s.normal; }
-
 // The frame's origin is the foot of the perpendicular from the world origin, −d·normal; the
 // basis vectors are perpendicular to the normal, so the origin drops out of the dot products.
 Eigen::Vector2d Parameterize(const Plane& s, const Eigen::Vector3d& p) {

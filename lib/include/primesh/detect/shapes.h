@@ -17,6 +17,7 @@
 #ifndef PRIMESH_DETECT_SHAPES_H_
 #define PRIMESH_DETECT_SHAPES_H_
 
+#include <cmath>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -82,7 +83,11 @@ int MinimalSetSize(ShapeType type);
 int DegreesOfFreedom(ShapeType type);
 
 // The unsigned Euclidean distance from p to the surface.
-double Distance(const Plane& s, const Eigen::Vector3d& p);
+// (A plane's three are inline: they are most of the calls when candidates are scored.)
+inline double SignedDistance(const Plane& s, const Eigen::Vector3d& p);
+inline double Distance(const Plane& s, const Eigen::Vector3d& p) {
+  return std::abs(SignedDistance(s, p));
+}
 double Distance(const Sphere& s, const Eigen::Vector3d& p);
 double Distance(const Cylinder& s, const Eigen::Vector3d& p);
 double Distance(const Cone& s, const Eigen::Vector3d& p);
@@ -93,7 +98,9 @@ double Distance(const Shape& s, const Eigen::Vector3d& p);
 // torus circle; the normal's side for a plane), so that Distance = |SignedDistance|. A shape that
 // fits its points leaves signed residuals of mean zero everywhere; a wrong one that still lies
 // within the noise band (a wide cylinder across a flat face) leaves them biased.
-double SignedDistance(const Plane& s, const Eigen::Vector3d& p);
+inline double SignedDistance(const Plane& s, const Eigen::Vector3d& p) {
+  return s.normal.dot(p) + s.d;
+}
 double SignedDistance(const Sphere& s, const Eigen::Vector3d& p);
 double SignedDistance(const Cylinder& s, const Eigen::Vector3d& p);
 double SignedDistance(const Cone& s, const Eigen::Vector3d& p);
@@ -103,7 +110,7 @@ double SignedDistance(const Shape& s, const Eigen::Vector3d& p);
 // The unit surface normal at the point of the surface closest to p: the plane's normal; pointing
 // away from the centre / axis / torus circle for the others (arbitrary but finite where p lies on
 // the axis or at the centre).
-Eigen::Vector3d NormalAt(const Plane& s, const Eigen::Vector3d& p);
+inline Eigen::Vector3d NormalAt(const Plane& s, const Eigen::Vector3d&) { return s.normal; }
 Eigen::Vector3d NormalAt(const Sphere& s, const Eigen::Vector3d& p);
 Eigen::Vector3d NormalAt(const Cylinder& s, const Eigen::Vector3d& p);
 Eigen::Vector3d NormalAt(const Cone& s, const Eigen::Vector3d& p);
