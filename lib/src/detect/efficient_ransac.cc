@@ -274,6 +274,11 @@ class Detector {
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
                                                  std::span<const uint32_t> members) const;
   bool LooselySupports(const Shape& shape, uint32_t i) const;
+  // Whether the final assignment may give point i to the shape whose support occupies `cells`:
+  // it supports it loosely, next to that support's bitmap.
+  bool Claims(const Shape& shape, const internal::OccupiedCells& cells, uint32_t i) const {
+    return LooselySupports(shape, i) && cells.Near(Parameterize(shape, ws_.position[i]));
+  }
   // Whether a shape was added, or points taken out of the search as the scanner's own returns
   // (the candidate may go back re-scored, or fall below ν). `known_best`: the candidate's connected
   // score was already found the best known one; skip the comparison with the runner-up.
@@ -572,9 +577,7 @@ bool Detector::ReachesMinSupport(const Shape& shape, std::span<const uint32_t> s
     for (size_t i = begin; i < end; ++i) {
       const auto k = static_cast<uint32_t>(i);
       if (assigned_[i] && label_[i] < 0) continue;  // the scanner's own returns
-      if (!LooselySupports(shape, k) || !occupied.Near(Parameterize(shape, ws_.position[i]))) {
-        continue;
-      }
+      if (!Claims(shape, occupied, k)) continue;
       claimed[i] = !assigned_[i] ||
                    Distance(shape, ws_.position[i]) < Distance(shapes_[label_[i]], ws_.position[i]);
     }
@@ -909,10 +912,6 @@ void Detector::Finish(Detection& out) {
     occupied.emplace_back(DomainCoordinates(shapes_[s], members[s]),
                           GridFor(shapes_[s], members[s]));
   }
-  auto claims = [&](size_t s, uint32_t i) {
-    return LooselySupports(shapes_[s], i) &&
-           occupied[s].Near(Parameterize(shapes_[s], ws_.position[i]));
-  };
   // Smallest first: a shape gives way when larger kept shapes explain most of its points (a cone
   // fitted into the corner of a box, a thin cylinder along one of its edges), within twice their
   // band: what a large shape's support leaves behind is the tails of its noise beyond 3σ, and at
@@ -950,7 +949,7 @@ void Detector::Finish(Detection& out) {
     for (size_t i = begin; i < end; ++i) {
       double best = std::numeric_limits<double>::infinity();
       for (size_t s = 0; s < shapes; ++s) {
-        if (!kept[s] || !claims(s, static_cast<uint32_t>(i))) continue;
+        if (!kept[s] || !Claims(shapes_[s], occupied[s], static_cast<uint32_t>(i))) continue;
         const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
         if (d < best) {
           best = d;
