@@ -51,8 +51,8 @@ bool IsOuter(const detect::Shape& shape, const std::vector<Eigen::Vector3d>& poi
   return area > 0.0;
 }
 
-// The fallback of a plane or a cylinder whose candidates close no outer loop
-// (internal::PlaneOutline, internal::CylinderOutline; none for other shapes); each loop point
+// The fallback of a plane, a cylinder or a cone whose candidates close no outer loop
+// (internal::PlaneOutline, CylinderOutline, ConeOutline; none for other shapes); each loop point
 // carries the ε and σ of the data point nearest to it, as a candidate carries its own.
 std::vector<BoundaryLoop> OutlineLoops(const detect::Shape& shape,
                                        const internal::ShapePoints& points, int32_t primitive,
@@ -64,6 +64,8 @@ std::vector<BoundaryLoop> OutlineLoops(const detect::Shape& shape,
   } else if (const auto* cylinder = std::get_if<detect::Cylinder>(&shape)) {
     outline =
         internal::CylinderOutline(*cylinder, points, kOutlineCellFactor, options.min_loop_points);
+  } else if (const auto* cone = std::get_if<detect::Cone>(&shape)) {
+    outline = internal::ConeOutline(*cone, points, kOutlineCellFactor, options.min_loop_points);
   }
   if (outline.empty()) return {};
   std::vector<Eigen::Vector3f> positions(points.size());

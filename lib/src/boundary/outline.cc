@@ -266,4 +266,37 @@ std::vector<OutlineLoop> CylinderOutline(const detect::Cylinder& cylinder,
   return out;
 }
 
+std::vector<OutlineLoop> ConeOutline(const detect::Cone& cone, const ShapePoints& points,
+                                     double cell_factor, int min_loop_points) {
+  const double tan_a = std::tan(cone.half_angle);
+  if (points.size() < 3 || !(tan_a > 0.0) || !std::isfinite(tan_a)) return {};
+  // The nappe seen along its axis: one-to-one, with no seam to cut; radial lengths shrink by
+  // sin α, which only closes gaps. e0 × e1 = −axis, so that counter-clockwise in (u, v) is
+  // counter-clockwise about the outward normal cos α · radial − sin α · axis.
+  const Eigen::Vector3d a = cone.axis.normalized();
+  const Eigen::Vector3d e0 = a.unitOrthogonal(), e1 = e0.cross(a);
+  std::vector<Eigen::Vector2d> uv(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector3d q = points.position[k] - cone.apex;
+    uv[k] = {q.dot(e0), q.dot(e1)};
+  }
+  std::vector<OutlineLoop> out;
+  for (auto& [loop, outer] :
+       OutlineInUv(uv, OutlineCell(points.radius, cell_factor), min_loop_points)) {
+    // A loop round the axis (round the apex in the view) bounds a band or a cap: outer.
+    double turn = 0.0;
+    for (size_t k = 0; k < loop.size(); ++k) {
+      const Eigen::Vector2d& p = loop[k];
+      const Eigen::Vector2d& q = loop[(k + 1) % loop.size()];
+      turn += std::atan2(p.x() * q.y() - p.y() * q.x(), p.dot(q));
+    }
+    OutlineLoop o{.points = {}, .outer = outer || std::abs(turn) > std::numbers::pi};
+    for (const Eigen::Vector2d& c : loop) {
+      o.points.push_back(cone.apex + (c.norm() / tan_a) * a + c.x() * e0 + c.y() * e1);
+    }
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
 }  // namespace primesh::boundary::internal

@@ -1,5 +1,5 @@
-// Internal to boundary: the fallback loops of a plane or a cylinder whose boundary candidates
-// close no outer loop.
+// Internal to boundary: the fallback loops of a plane, a cylinder or a cone whose boundary
+// candidates close no outer loop.
 // On a cluttered real scan a large plane's boundary runs through occlusion shadows and scan-line
 // gaps wider than the candidates' link radius, so §2.3's flooding finds no closed outer path (at
 // most a hole) and the plane would get no region at all (the floor and the ceiling of a room
@@ -36,6 +36,12 @@ std::vector<OutlineLoop> PlaneOutline(const detect::Plane& plane, const ShapePoi
 std::vector<OutlineLoop> CylinderOutline(const detect::Cylinder& cylinder,
                                          const ShapePoints& points, double cell_factor,
                                          int min_loop_points);
+
+// As PlaneOutline, in the cone's nappe seen along its axis: a ceiling that a scanner's range bias
+// bends into a cone of 88° round the station is one region with the blind spot round its apex.
+// A loop round the apex bounds a cap or a band and is outer, as BoundaryLoop has it.
+std::vector<OutlineLoop> ConeOutline(const detect::Cone& cone, const ShapePoints& points,
+                                     double cell_factor, int min_loop_points);
 
 }  // namespace primesh::boundary::internal
 

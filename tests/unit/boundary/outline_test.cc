@@ -1,5 +1,6 @@
 // The fallback outlines (lib/src/boundary/outline.h) against known regions: a 4 × 2 rectangle
-// with a 1 × 0.5 rectangular hole, in a plane tilted out of every axis, and a cylinder patch.
+// with a 1 × 0.5 rectangular hole, in a plane tilted out of every axis, a cylinder patch and cone
+// regions.
 #include "outline.h"
 
 #include <cmath>
@@ -129,6 +130,94 @@ TEST(CylinderOutlineTest, PatchAcrossTheAngleSeamHasOneOuterLoop) {
   EXPECT_LT(worst, 1.5 * cell);
   EXPECT_GT(turning, 0.0);
   EXPECT_TRUE(CylinderOutline(cylinder, sample(0.0, 2.0 * M_PI), 2.0, 10).empty());
+}
+
+// Points on the cone with spacing about `spacing` along generators and round the axis, at
+// distances rho_min … rho_max from the axis and angles from … to about it, with outward normals.
+ShapePoints ConePoints(const detect::Cone& cone, double rho_min, double rho_max, double from,
+                       double to, double spacing) {
+  ShapePoints points;
+  const Eigen::Vector3d e0 = cone.axis.unitOrthogonal(), e1 = cone.axis.cross(e0);
+  const double sin_a = std::sin(cone.half_angle), cos_a = std::cos(cone.half_angle);
+  for (double rho = rho_min; rho <= rho_max; rho += spacing * sin_a) {
+    for (double a = from; a < to; a += spacing / rho) {
+      const Eigen::Vector3d radial = std::cos(a) * e0 + std::sin(a) * e1;
+      points.position.push_back(cone.apex + (rho * cos_a / sin_a) * cone.axis + rho * radial);
+      points.normal.push_back(cos_a * radial - sin_a * cone.axis);
+      points.radius.push_back(static_cast<float>(1.5 * spacing));
+      points.sigma.push_back(0.0f);
+    }
+  }
+  return points;
+}
+
+// Twice the signed area of the loop seen along −axis: positive when it runs counter-clockwise
+// about the cone's outward normal, whose component along the axis is −sin α.
+double TurnAboutNormal(const detect::Cone& cone, const std::vector<Eigen::Vector3d>& p) {
+  double area = 0.0;
+  for (size_t k = 0; k < p.size(); ++k) {
+    area += (p[k] - cone.apex).cross(p[(k + 1) % p.size()] - cone.apex).dot(-cone.axis);
+  }
+  return area;
+}
+
+// A ceiling a scanner's range bias bent into a cone of 80° round the station, with its blind
+// spot round the apex: an annulus round the axis whose two loops both wind round it, so both
+// bound the band (outer), each within about a cell of its circle and each with the points on its
+// left — the rim counter-clockwise about the normal, the blind spot's edge clockwise.
+TEST(ConeOutlineTest, CeilingRoundTheApexIsABandOfTwoLoops) {
+  const detect::Cone cone{{0, 0, 2}, {0, 0, -1}, 80.0 * M_PI / 180.0};
+  const double spacing = 0.02, cell = 2.0 * 1.5 * spacing;
+  const double inner = 0.3, outer = 2.0;
+  const std::vector<OutlineLoop> loops =
+      ConeOutline(cone, ConePoints(cone, inner, outer, 0.0, 2.0 * M_PI, spacing), 2.0, 10);
+  ASSERT_EQ(loops.size(), 2u);
+  int rims = 0, spots = 0;
+  for (const OutlineLoop& loop : loops) {
+    EXPECT_TRUE(loop.outer);
+    double rho_sum = 0.0, worst = 0.0;
+    for (const Eigen::Vector3d& p : loop.points) {
+      EXPECT_LT(detect::Distance(cone, p), 1e-9);
+      rho_sum += p.head<2>().norm();
+    }
+    const bool rim = rho_sum / static_cast<double>(loop.points.size()) > 1.0;
+    for (const Eigen::Vector3d& p : loop.points) {
+      worst = std::max(worst, std::abs(p.head<2>().norm() - (rim ? outer : inner)));
+    }
+    EXPECT_LT(worst, 1.5 * cell) << (rim ? "rim" : "blind spot");
+    if (rim) {
+      ++rims;
+      EXPECT_GT(TurnAboutNormal(cone, loop.points), 0.0);
+    } else {
+      ++spots;
+      EXPECT_LT(TurnAboutNormal(cone, loop.points), 0.0);
+    }
+  }
+  EXPECT_EQ(rims, 1);
+  EXPECT_EQ(spots, 1);
+}
+
+// A patch on one side of a cone of 30° (a quarter turn): one outer loop, which does not wind round
+// the axis, counter-clockwise about the normal.
+TEST(ConeOutlineTest, PatchOnOneSideHasOneOuterLoop) {
+  const detect::Cone cone{{1, -1, 3}, Eigen::Vector3d(1, 1, -4).normalized(), M_PI / 6};
+  const std::vector<OutlineLoop> loops =
+      ConeOutline(cone, ConePoints(cone, 0.5, 1.5, 0.0, 0.5 * M_PI, 0.02), 2.0, 10);
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_TRUE(loops[0].outer);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : loops[0].points) {
+    EXPECT_LT(detect::Distance(cone, p), 1e-9);
+    centroid += p;
+  }
+  centroid /= static_cast<double>(loops[0].points.size());
+  double turn = 0.0;
+  const std::vector<Eigen::Vector3d>& p = loops[0].points;
+  for (size_t k = 0; k < p.size(); ++k) {
+    turn +=
+        (p[k] - centroid).cross(p[(k + 1) % p.size()] - p[k]).dot(detect::NormalAt(cone, centroid));
+  }
+  EXPECT_GT(turn, 0.0);
 }
 
 }  // namespace
