@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "bitmap.h"
+#include "coherent_labels.h"
 #include "competition.h"
 #include "octree.h"
 #include "primesh/cloud/spatial_order.h"
@@ -945,11 +946,15 @@ void Detector::Finish(Detection& out) {
     }
   }
   std::vector<int32_t> relabel(ws_.size(), -1);
+  std::vector<internal::Claims> claims(ws_.size());
   (void)ParallelFor(context_, ws_.size(), 4096, [&](size_t begin, size_t end, size_t) {
     for (size_t i = begin; i < end; ++i) {
+      claims[i].fill(-1);
+      int count = 0;
       double best = std::numeric_limits<double>::infinity();
       for (size_t s = 0; s < shapes; ++s) {
         if (!kept[s] || !Claims(shapes_[s], occupied[s], static_cast<uint32_t>(i))) continue;
+        if (count < internal::kMaxClaims) claims[i][count++] = static_cast<int32_t>(s);
         const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
         if (d < best) {
           best = d;
@@ -958,6 +963,7 @@ void Detector::Finish(Detection& out) {
       }
     }
   });
+  (void)internal::MakeCoherent(ws_, shapes_, claims, relabel, context_);
   std::vector<size_t> count(shapes, 0);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (relabel[i] != label_[i]) ++out.reassigned_points;

@@ -12,3 +12,5 @@ primesh_test(NAME torus_test SRCS torus_test.cc DEPS primesh::detect primesh::te
 primesh_test(NAME signed_distance_test SRCS signed_distance_test.cc DEPS primesh::detect primesh::testing)
 primesh_test(NAME scan_scenes_test SRCS scan_scenes_test.cc DEPS primesh::detect primesh::estimate primesh::testing)
 primesh_test(NAME claim_outliers_test SRCS claim_outliers_test.cc DEPS primesh::detect)
+primesh_test(NAME coherent_labels_test SRCS coherent_labels_test.cc DEPS primesh::detect)
+target_include_directories(coherent_labels_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src/detect)

@@ -17,7 +17,9 @@
 // the best of them, and a support too sparse for a sampled surface (scattered outliers) is
 // rejected; a new shape joins an extracted one when their joint
 // refit explains 90 % of each as one connected piece; at the end smaller shapes that larger ones
-// explain are dropped and every point goes to the shape it supports best.
+// explain are dropped and every point goes to the shape it supports best — or, where shapes
+// crossing at an angle both claim it, to the one most of its neighbours hold, so that noise does
+// not speckle the labels along their intersection.
 //
 // The same input, estimates and seed give the same primitives and labels for any thread count.
 #ifndef PRIMESH_DETECT_EFFICIENT_RANSAC_H_
