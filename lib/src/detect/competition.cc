@@ -199,8 +199,12 @@ std::vector<Plane> ExplainingPlanes(const Shape& shape, std::span<const uint32_t
     planes_sine += 1.0 - cp * cp;
     shape_sine += 1.0 - cs * cs;
   }
-  if (planes_squared > test.fit_margin * shape_squared ||
-      planes_sine > test.normal_margin * shape_sine) {
+  auto within = [&](double fit_margin, double normal_margin) {
+    return planes_squared <= fit_margin * shape_squared &&
+           planes_sine <= normal_margin * shape_sine;
+  };
+  if (!within(test.fit_margin, test.normal_margin) &&
+      !within(test.close_fit_margin, test.close_normal_margin)) {
     return {};
   }
   // Refitted on the points nearest to each (k-planes steps): a plane sampled first also took the

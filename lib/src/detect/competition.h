@@ -35,8 +35,11 @@ struct PlanesTest {
   // shape's …
   double fit_margin;
   // … and the squared sines of the angles between point normal and surface normal to this many
-  // times the shape's.
+  // times the shape's; or, where the planes fit the points closer than the shape by this factor
+  // of squared distances, to that many times.
   double normal_margin;
+  double close_fit_margin;
+  double close_normal_margin;
   // Sampled tangent planes per plane.
   int trials;
 };

@@ -65,9 +65,18 @@ constexpr double kMaxLooseDeviation = 60.0 * std::numbers::pi / 180.0;
 // and 1.0–1.1 over the CAD part's (cylinders round the plate's edges, cones over two faces), but
 // also 0.87–1.8 over the unit scenes' real cylinders and cones of radius 5σ; their squared normal
 // sines 0.7–1.5 and 1.8–3.4 times the shape's over the fakes, 5–45 times over the real shapes,
-// whose normals turn with the surface.
-constexpr internal::PlanesTest kEdgePlanes{
-    .max_planes = 6, .ratio = 0.8, .fit_margin = 1.25, .normal_margin = 4.0, .trials = 24};
+// whose normals turn with the surface. The CAD part's cone over its front and right faces, whose
+// apex sits at their corner, matches the faces' blended normals along the edge: 4.6 times, but
+// the two planes fit its points 0.75 times as closely. A real shape is the least-squares fit of
+// its points, which planes beat by a fifth only where it is no surface of its own: then normals up
+// to 6 times the shape's pass.
+constexpr internal::PlanesTest kEdgePlanes{.max_planes = 6,
+                                           .ratio = 0.8,
+                                           .fit_margin = 1.25,
+                                           .normal_margin = 4.0,
+                                           .close_fit_margin = 0.8,
+                                           .close_normal_margin = 6.0,
+                                           .trials = 24};
 // The scanner's near field (Detector::InSensorNearField): within this fraction of the scene's
 // diagonal of the sensor.
 constexpr double kNearFieldFraction = 0.05;

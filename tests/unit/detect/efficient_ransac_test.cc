@@ -333,14 +333,20 @@ TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
 }
 
 // A benchmark scene's points, judged against one of its true shapes.
-Scene WithOneShape(const testing::BenchmarkScene& benchmark, const std::string& name) {
+// The benchmark scene (all its points) with the true shapes whose names `keep` accepts.
+template <class Keep>
+Scene WithShapes(const testing::BenchmarkScene& benchmark, Keep keep) {
   Scene scene;
   scene.cloud = benchmark.points;
   scene.diagonal = Diagonal(scene.cloud);
   for (const testing::TrueShape& t : benchmark.shapes) {
-    if (t.name == name) scene.shapes.push_back({t.shape, t.label});
+    if (keep(t.name)) scene.shapes.push_back({t.shape, t.label});
   }
   return scene;
+}
+
+Scene WithOneShape(const testing::BenchmarkScene& benchmark, const std::string& name) {
+  return WithShapes(benchmark, [&](const std::string& n) { return n == name; });
 }
 
 // The benchmark's machined part at 0.5 % noise: a cone of 2° over its boss bent into the fillet
@@ -357,6 +363,25 @@ TEST(DetectTest, TheCadPartsBossIsACylinder) {
   ExpectSameShape(scene.shapes[0].shape, out.detection.primitives[out.match[0]].shape,
                   0.005 * scene.diagonal, scene.diagonal);
   EXPECT_GE(out.iou[0], 0.5);
+}
+
+// The machined part at the paper's 2 % noise (σ 4 mm on a plate 30 mm thick): a cone whose apex
+// sits at the corner of the plate's front and right faces matched their normals, blended across
+// the edge, better than the faces' own planes did, and took both. The planes fit its points a
+// quarter closer, which a real curved surface never allows: each face is found.
+TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
+  const testing::BenchmarkScene part = testing::CadPartScene(200'000, 0.02, 1);
+  const Scene scene =
+      WithShapes(part, [](const std::string& n) { return n.rfind("plate_", 0) == 0; });
+  ASSERT_EQ(scene.shapes.size(), 6u);
+  const Outcome out = DetectScene(scene);
+  SCOPED_TRACE("detected:" + Describe(out.detection));
+  for (size_t t = 0; t < scene.shapes.size(); ++t) {
+    SCOPED_TRACE(::testing::Message() << "face " << t);
+    ASSERT_GE(out.match[t], 0);
+    EXPECT_GE(out.iou[t], 0.5);
+    EXPECT_EQ(TypeOf(out.detection.primitives[out.match[t]].shape), ShapeType::kPlane);
+  }
 }
 
 // ν bounds the shapes reported, and a shape is reported with the points the final assignment
