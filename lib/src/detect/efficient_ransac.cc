@@ -338,7 +338,8 @@ class Detector {
   std::optional<size_t> BestExact() const;
   // The best candidate when §4.1's rule says it is time to extract it.
   std::optional<size_t> Extractable() const;
-  void Finish(Detection& out);
+  // kCancelled / kDeadlineExceeded when the context stops it: its passes would leave labels unset.
+  absl::Status Finish(Detection& out);
 
   WorkingSet ws_;
   const DetectOptions& options_;
@@ -887,8 +888,7 @@ absl::Status Detector::Run(Detection& out) {
   out.rejected_as_sparse = rejected_as_sparse_;
   out.rejected_in_near_field = rejected_in_near_field_;
   out.replaced_by_complex = replaced_by_complex_;
-  Finish(out);
-  return absl::OkStatus();
+  return Finish(out);
 }
 
 // The final assignment's looser test: the point's own distance tolerance, but twice the normal
@@ -903,7 +903,7 @@ bool Detector::LooselySupports(const Shape& shape, uint32_t i) const {
 // are dropped; then every inlier goes to the shape it supports best among those whose bitmap
 // holds it or its neighbour cell (so the result does not depend on the extraction order and no
 // disjoint patch is annexed); finally shapes left below ν are dropped.
-void Detector::Finish(Detection& out) {
+absl::Status Detector::Finish(Detection& out) {
   const size_t shapes = shapes_.size();
   std::vector<std::vector<uint32_t>> members(shapes);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
@@ -956,23 +956,24 @@ void Detector::Finish(Detection& out) {
   }
   std::vector<int32_t> relabel(ws_.size(), -1);
   std::vector<internal::Claims> claims(ws_.size());
-  (void)ParallelFor(context_, ws_.size(), 4096, [&](size_t begin, size_t end, size_t) {
-    for (size_t i = begin; i < end; ++i) {
-      claims[i].fill(-1);
-      int count = 0;
-      double best = std::numeric_limits<double>::infinity();
-      for (size_t s = 0; s < shapes; ++s) {
-        if (!kept[s] || !Claims(shapes_[s], occupied[s], static_cast<uint32_t>(i))) continue;
-        if (count < internal::kMaxClaims) claims[i][count++] = static_cast<int32_t>(s);
-        const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
-        if (d < best) {
-          best = d;
-          relabel[i] = static_cast<int32_t>(s);
+  PRIMESH_RETURN_IF_ERROR(
+      ParallelFor(context_, ws_.size(), 4096, [&](size_t begin, size_t end, size_t) {
+        for (size_t i = begin; i < end; ++i) {
+          claims[i].fill(-1);
+          int count = 0;
+          double best = std::numeric_limits<double>::infinity();
+          for (size_t s = 0; s < shapes; ++s) {
+            if (!kept[s] || !Claims(shapes_[s], occupied[s], static_cast<uint32_t>(i))) continue;
+            if (count < internal::kMaxClaims) claims[i][count++] = static_cast<int32_t>(s);
+            const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
+            if (d < best) {
+              best = d;
+              relabel[i] = static_cast<int32_t>(s);
+            }
+          }
         }
-      }
-    }
-  });
-  (void)internal::MakeCoherent(ws_, shapes_, claims, relabel, context_);
+      }));
+  PRIMESH_RETURN_IF_ERROR(internal::MakeCoherent(ws_, shapes_, claims, relabel, context_));
   std::vector<size_t> count(shapes, 0);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (relabel[i] != label_[i]) ++out.reassigned_points;
@@ -1007,6 +1008,7 @@ void Detector::Finish(Detection& out) {
     out.primitives[s].rms = std::sqrt(
         squared[s] / static_cast<double>(std::max<size_t>(1, out.primitives[s].point_count)));
   }
+  return absl::OkStatus();
 }
 
 }  // namespace

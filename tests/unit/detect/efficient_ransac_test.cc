@@ -490,5 +490,24 @@ TEST(DetectTest, BadOptionsAndMismatchedEstimatesAreRejected) {
             absl::StatusCode::kCancelled);
 }
 
+// Cancelled as the search ends (its stopping rule reports 0.95 last; the scattered outliers keep
+// more than ν points unassigned, so that rule, not their count, ends it): the final assignment
+// does not run to completion, and the job must not succeed with its labels unset.
+TEST(DetectTest, CancelledAtTheFinalAssignmentIsCancelled) {
+  Scene scene = CylinderOnPlane(3);
+  Corrupt(scene, 0.005, 0.1, 4);
+  RunContext estimating({.threads = 2});
+  absl::StatusOr<estimate::PointEstimates> e =
+      estimate::Estimate(scene.cloud.cloud, estimate::EstimateOptions{}, estimating);
+  ASSERT_TRUE(e.ok()) << e.status();
+  RunContext* self = nullptr;
+  RunContext context({.threads = 2, .progress = [&](std::string_view stage, double fraction) {
+                        if (stage == "detect" && fraction >= 0.95) self->Cancel();
+                      }});
+  self = &context;
+  EXPECT_EQ(Detect(scene.cloud.cloud, *e, DetectOptions{}, context).status().code(),
+            absl::StatusCode::kCancelled);
+}
+
 }  // namespace
 }  // namespace primesh::detect
