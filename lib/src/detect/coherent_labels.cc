@@ -48,7 +48,8 @@ absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& sh
     choice[0] = labels[i];
     int count = 1;
     for (int32_t c : claims[i]) {
-      if (c < 0 || c == labels[i]) continue;
+      // The nearest shape may be a claim past the first kMaxClaims: then all of these are others.
+      if (c < 0 || c == labels[i] || count == kMaxClaims) continue;
       if (std::abs(NormalAt(shapes[c], x).dot(own)) < crease_cos) choice[count++] = c;
     }
     if (count == 1) continue;

@@ -20,7 +20,7 @@
 
 namespace primesh::detect::internal {
 
-// The shapes that claim a point (Detector::Claims), in shape order; −1 pads.
+// The first kMaxClaims shapes that claim a point (Detector::Claims), in shape order; −1 pads.
 inline constexpr int kMaxClaims = 4;
 using Claims = std::array<int32_t, kMaxClaims>;
 

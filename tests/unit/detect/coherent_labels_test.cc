@@ -89,5 +89,19 @@ TEST(MakeCoherentTest, UncontestedPointsStayAndThreadsDoNotMatter) {
   EXPECT_LT(ShareOf(one, 1), 0.1);
 }
 
+// A point's nearest shape may be a claim past the first kMaxClaims (here the floor, with four
+// tilted planes listed before it): its choices are then itself and at most three others, and
+// where its neighbours hold it, it stays.
+TEST(MakeCoherentTest, NearestShapePastTheListedClaimsStays) {
+  Patch p = FloorPatch();
+  for (Claims& c : p.claims) c = {1, 2, 3, 4};
+  std::vector<Shape> shapes = FloorAndTilted(30);
+  for (double degrees : {40.0, 50.0, 60.0}) shapes.push_back(FloorAndTilted(degrees)[1]);
+  std::vector<int32_t> labels(p.points.size(), 0);
+  RunContext context({.threads = 2});
+  ASSERT_TRUE(MakeCoherent(p.points, shapes, p.claims, labels, context).ok());
+  EXPECT_EQ(ShareOf(labels, 0), 1.0);
+}
+
 }  // namespace
 }  // namespace primesh::detect::internal
