@@ -22,7 +22,7 @@ namespace primesh::detect::internal {
 
 // The first kMaxClaims shapes that claim a point (Detector::Claims), in shape order; −1 pads.
 inline constexpr int kMaxClaims = 4;
-using Claims = std::array<int32_t, kMaxClaims>;
+using ClaimList = std::array<int32_t, kMaxClaims>;
 
 // Relabels, in place, the working-set points with two or more claims: a point goes to the
 // claim that most of its labelled neighbours within kVoteRadius · ε_k hold, when that shape's
@@ -32,7 +32,7 @@ using Claims = std::array<int32_t, kMaxClaims>;
 // their nearest shape. A few Jacobi sweeps (every point from the previous labels), so the
 // result does not depend on the thread count. `labels` indexes `shapes`; −1 = none.
 absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& shapes,
-                          std::span<const Claims> claims, std::vector<int32_t>& labels,
+                          std::span<const ClaimList> claims, std::vector<int32_t>& labels,
                           RunContext& context);
 
 }  // namespace primesh::detect::internal

@@ -955,7 +955,7 @@ absl::Status Detector::Finish(Detection& out) {
     }
   }
   std::vector<int32_t> relabel(ws_.size(), -1);
-  std::vector<internal::Claims> claims(ws_.size());
+  std::vector<internal::ClaimList> claims(ws_.size());
   PRIMESH_RETURN_IF_ERROR(
       ParallelFor(context_, ws_.size(), 4096, [&](size_t begin, size_t end, size_t) {
         for (size_t i = begin; i < end; ++i) {

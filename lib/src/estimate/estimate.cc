@@ -9,9 +9,9 @@
 #include "local_fit.h"
 #include "orientation.h"
 #include "primesh/cloud/spatial_order.h"
+#include "primesh/cloud/tree_pyramid.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/status_macros.h"
-#include "tree_pyramid.h"
 
 namespace primesh::estimate {
 namespace {
@@ -55,7 +55,7 @@ class Neighborhood {
   // included), else with the `initial` nearest neighbours; later levels fetch by radius. A guess
   // from the previous point in spatial order usually spares the k-NN query; it never changes a
   // result, since every query below returns all points within its radius.
-  Neighborhood(const internal::TreePyramid& pyramid, const cloud::KdTree& tree,
+  Neighborhood(const cloud::TreePyramid& pyramid, const cloud::KdTree& tree,
                const Eigen::Vector3f& center, size_t initial, double guess,
                NeighborhoodBuffers& buffers)
       : pyramid_(pyramid),
@@ -182,7 +182,7 @@ class Neighborhood {
     return false;
   }
 
-  const internal::TreePyramid& pyramid_;
+  const cloud::TreePyramid& pyramid_;
   const cloud::KdTree& tree_;
   Eigen::Vector3f center_;
   std::vector<Neighbor>& list_;
@@ -215,7 +215,7 @@ struct PointResult {
 };
 
 // `guess`: a radius likely to hold the neighbourhoods the iteration needs (0 = none).
-PointResult EstimatePoint(const internal::TreePyramid& pyramid, const cloud::KdTree& tree, size_t k,
+PointResult EstimatePoint(const cloud::TreePyramid& pyramid, const cloud::KdTree& tree, size_t k,
                           const EstimateOptions& options, double guess,
                           NeighborhoodBuffers& buffers) {
   PointResult result;
@@ -336,7 +336,7 @@ std::optional<uint32_t> AdoptionSource(
 // Pass 3: Gaussian smoothing of the ε and σ fields of `in` over the inliers within 2 ε_k, into
 // `radius` and `sigma`. `pyramid_level` is each point's level at convergence.
 absl::Status SmoothFields(std::span<const Eigen::Vector3f> points,
-                          const internal::TreePyramid& pyramid,
+                          const cloud::TreePyramid& pyramid,
                           const std::vector<uint8_t>& pyramid_level, const PointEstimates& in,
                           const EstimateOptions& options, RunContext& context,
                           std::vector<float>& radius, std::vector<float>& sigma) {
@@ -390,7 +390,7 @@ absl::StatusOr<PointEstimates> EstimateInOrder(const std::vector<Eigen::Vector3f
   out.outlier.resize(n);
   out.level.resize(n);
   std::vector<uint32_t> graph(n * kGraphDegree);
-  const internal::TreePyramid pyramid(points, tree);
+  const cloud::TreePyramid pyramid(points, tree);
   std::vector<uint8_t> pyramid_level(n, 0);
   std::atomic<size_t> off_surface_count{0};
   std::vector<uint8_t> converged(n, 0);

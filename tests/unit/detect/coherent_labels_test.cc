@@ -16,7 +16,7 @@ constexpr double kSpacing = 0.01;
 // claimed by shapes 0 and 1.
 struct Patch {
   WorkingSet points;
-  std::vector<Claims> claims;
+  std::vector<ClaimList> claims;
 };
 
 Patch FloorPatch() {
@@ -94,7 +94,7 @@ TEST(MakeCoherentTest, UncontestedPointsStayAndThreadsDoNotMatter) {
 // where its neighbours hold it, it stays.
 TEST(MakeCoherentTest, NearestShapePastTheListedClaimsStays) {
   Patch p = FloorPatch();
-  for (Claims& c : p.claims) c = {1, 2, 3, 4};
+  for (ClaimList& c : p.claims) c = {1, 2, 3, 4};
   std::vector<Shape> shapes = FloorAndTilted(30);
   for (double degrees : {40.0, 50.0, 60.0}) shapes.push_back(FloorAndTilted(degrees)[1]);
   std::vector<int32_t> labels(p.points.size(), 0);

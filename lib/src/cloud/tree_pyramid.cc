@@ -1,8 +1,8 @@
-#include "tree_pyramid.h"
+#include "primesh/cloud/tree_pyramid.h"
 
-namespace primesh::estimate::internal {
+namespace primesh::cloud {
 
-TreePyramid::TreePyramid(std::span<const Eigen::Vector3f> points, const cloud::KdTree& full,
+TreePyramid::TreePyramid(std::span<const Eigen::Vector3f> points, const KdTree& full,
                          size_t min_level_points)
     : full_(full) {
   size_t count = 0;
@@ -14,27 +14,27 @@ TreePyramid::TreePyramid(std::span<const Eigen::Vector3f> points, const cloud::K
       s.points.push_back(points[i]);
       s.full_index.push_back(static_cast<uint32_t>(i));
     }
-    s.tree = std::make_unique<cloud::KdTree>(s.points);
+    s.tree = std::make_unique<KdTree>(s.points);
   }
 }
 
 TreePyramid::~TreePyramid() = default;
 
 bool TreePyramid::RadiusAtMost(int level, const Eigen::Vector3f& query, float radius, size_t limit,
-                               std::vector<cloud::Neighbor>& out) const {
+                               std::vector<Neighbor>& out) const {
   if (level == 0) return full_.RadiusAtMost(query, radius, limit, out);
   const Subset& s = subsets_[static_cast<size_t>(level - 1)];
   const bool complete = s.tree->RadiusAtMost(query, radius, limit, out);
-  for (cloud::Neighbor& n : out) n.index = s.full_index[n.index];
+  for (Neighbor& n : out) n.index = s.full_index[n.index];
   return complete;
 }
 
 int TreePyramid::RadiusOnFinestLevel(int from_level, const Eigen::Vector3f& query, float radius,
-                                     size_t limit, std::vector<cloud::Neighbor>& out) const {
+                                     size_t limit, std::vector<Neighbor>& out) const {
   for (int level = from_level; level < levels(); ++level) {
     if (RadiusAtMost(level, query, radius, limit, out)) return level;
   }
   return -1;
 }
 
-}  // namespace primesh::estimate::internal
+}  // namespace primesh::cloud
