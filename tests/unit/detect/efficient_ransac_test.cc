@@ -332,7 +332,6 @@ TEST(DetectTest, AThinCylinderAtHighNoiseIsNotTakenForPlanes) {
   }
 }
 
-// A benchmark scene's points, judged against one of its true shapes.
 // The benchmark scene (all its points) with the true shapes whose names `keep` accepts.
 template <class Keep>
 Scene WithShapes(const testing::BenchmarkScene& benchmark, Keep keep) {
@@ -345,6 +344,7 @@ Scene WithShapes(const testing::BenchmarkScene& benchmark, Keep keep) {
   return scene;
 }
 
+// A benchmark scene's points, judged against one of its true shapes.
 Scene WithOneShape(const testing::BenchmarkScene& benchmark, const std::string& name) {
   return WithShapes(benchmark, [&](const std::string& n) { return n == name; });
 }
