@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -19,6 +20,11 @@ constexpr size_t kNeighbors = 8;
 // splits its neighbours between them and is claimed where one side clearly holds it.
 constexpr int kVotes = 6;
 constexpr float kReach = 2.0f;
+// A shape is fitted again when the claimed points are at least this share of its points: the
+// missing side of its noise (at 2 % noise 11–47 % of a face, a torus or a thin cylinder). A smaller
+// share is a blurred band along an edge (0.1–4 % at 0.5 % noise), which would pull the fit off more
+// than its few points set right — a cone's axis by 0.3° on the mixed test part.
+constexpr double kMinRefitShare = 0.05;
 
 struct Claim {
   int32_t label = -1;
@@ -111,7 +117,6 @@ absl::StatusOr<size_t> ClaimOutliers(const cloud::PointCloud& cloud, const Detec
         }
       }));
   // Decided on the labels and estimates as Detect left them, so the order does not matter.
-  std::vector<double> squared(detection.primitives.size(), 0.0);
   std::vector<size_t> added(detection.primitives.size(), 0);
   size_t claimed = 0;
   for (size_t f = 0; f < flagged.size(); ++f) {
@@ -124,18 +129,33 @@ absl::StatusOr<size_t> ClaimOutliers(const cloud::PointCloud& cloud, const Detec
     estimates.radius[k] = c.radius;
     estimates.sigma[k] = c.sigma;
     estimates.level[k] = c.level;
-    const double d =
-        Distance(detection.primitives[c.label].shape, cloud.positions[k].cast<double>());
-    squared[c.label] += d * d;
     ++added[c.label];
     ++claimed;
   }
-  for (size_t s = 0; s < detection.primitives.size(); ++s) {
-    Primitive& p = detection.primitives[s];
+  // The claimed points complete each support, and the shape is fitted again on all of it:
+  // estimation flags the points that noise moved into a solid more often than those it moved out
+  // (their neighbourhoods reach the faces across), so a support without them lies off the surface
+  // — at the CAD part's 2 % noise its thin faces by up to 0.6 σ, outwards.
+  std::vector<std::vector<Eigen::Vector3d>> points(shapes), normals(shapes);
+  for (uint32_t k = 0; k < n; ++k) {
+    const int32_t l = detection.labels[k];
+    if (l < 0 || added[l] == 0) continue;
+    points[l].push_back(cloud.positions[k].cast<double>());
+    normals[l].push_back(estimates.normals[k].cast<double>());
+  }
+  for (int32_t s = 0; s < shapes; ++s) {
     if (added[s] == 0) continue;
-    const double total = p.rms * p.rms * static_cast<double>(p.point_count) + squared[s];
-    p.point_count += added[s];
-    p.rms = std::sqrt(total / static_cast<double>(p.point_count));
+    Primitive& p = detection.primitives[s];
+    if (static_cast<double>(added[s]) >= kMinRefitShare * static_cast<double>(points[s].size())) {
+      if (std::optional<Shape> refit = Refit(p.shape, points[s], normals[s])) p.shape = *refit;
+    }
+    double squared = 0.0;
+    for (const Eigen::Vector3d& x : points[s]) {
+      const double d = Distance(p.shape, x);
+      squared += d * d;
+    }
+    p.point_count = points[s].size();
+    p.rms = std::sqrt(squared / static_cast<double>(p.point_count));
   }
   detection.claimed_outliers = claimed;
   return claimed;

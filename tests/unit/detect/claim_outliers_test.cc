@@ -54,8 +54,31 @@ TEST(ClaimOutliersTest, AFlaggedPointOnTheShapeAmongItsPointsJoinsIt) {
   EXPECT_NEAR(f.estimates.sigma[on], 0.01f, 1e-6f);
   EXPECT_EQ(f.estimates.level[on], 2);
   EXPECT_EQ(f.detection.primitives[0].point_count, 401u);
+  // One point in 401 is too few to fit the plane again on.
+  EXPECT_EQ(std::get<Plane>(f.detection.primitives[0].shape).d, 0.0);
   EXPECT_NEAR(f.detection.primitives[0].rms, std::sqrt(0.02 * 0.02 / 401), 1e-6);
   EXPECT_EQ(f.detection.claimed_outliers, 1u);
+}
+
+TEST(ClaimOutliersTest, TheShapeIsFittedAgainOnTheClaimedPointsToo) {
+  // High noise on a solid's face: estimation kept the points noise moved out (z = +σ) and flagged
+  // those it moved in (z = −σ), so the plane fitted on the inliers lies σ off the surface.
+  Fixture f;
+  for (size_t k = 0; k < 400; ++k) {
+    const bool in = (k / 20 + k % 20) % 2 == 1;
+    f.cloud.positions[k].z() = in ? -0.01f : 0.01f;
+    if (!in) continue;
+    f.estimates.outlier[k] = 1;
+    f.estimates.radius[k] = 1.7f;
+    f.detection.labels[k] = -1;
+  }
+  f.detection.primitives[0] = {Plane{{0, 0, 1}, -0.01}, 200, 0.0};
+  ASSERT_EQ(*f.Claim(), 200u);
+  const auto& plane = std::get<Plane>(f.detection.primitives[0].shape);
+  EXPECT_NEAR(plane.d, 0.0, 1e-6) << "on the surface, between the two halves";
+  EXPECT_NEAR(plane.normal.z(), 1.0, 1e-6);
+  EXPECT_EQ(f.detection.primitives[0].point_count, 400u);
+  EXPECT_NEAR(f.detection.primitives[0].rms, 0.01, 1e-6);
 }
 
 TEST(ClaimOutliersTest, OffTheShapeOrAmongUnlabelledPointsItStaysAnOutlier) {

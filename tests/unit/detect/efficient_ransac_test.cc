@@ -368,9 +368,12 @@ TEST(DetectTest, TheCadPartsBossIsACylinder) {
 // The machined part at the paper's 2 % noise (σ 4 mm on a plate 30 mm thick): a cone whose apex
 // sits at the corner of the plate's front and right faces matched their normals, blended across
 // the edge, better than the faces' own planes did, and took both. The planes fit its points a
-// quarter closer, which a real curved surface never allows: each face is found.
+// quarter closer, which a real curved surface never allows: each face is found. And found where
+// it is: fitted on its inliers alone, the side faces lay 0.6 σ outside the part (estimation
+// flags more of the points that noise moved inwards), now all within a quarter σ.
 TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
   const testing::BenchmarkScene part = testing::CadPartScene(200'000, 0.02, 1);
+  const double kSigma = 0.02 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
   const Scene scene =
       WithShapes(part, [](const std::string& n) { return n.rfind("plate_", 0) == 0; });
   ASSERT_EQ(scene.shapes.size(), 6u);
@@ -380,7 +383,18 @@ TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
     SCOPED_TRACE(::testing::Message() << "face " << t);
     ASSERT_GE(out.match[t], 0);
     EXPECT_GE(out.iou[t], 0.5);
-    EXPECT_EQ(TypeOf(out.detection.primitives[out.match[t]].shape), ShapeType::kPlane);
+    const auto* plane = std::get_if<Plane>(&out.detection.primitives[out.match[t]].shape);
+    ASSERT_NE(plane, nullptr);
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    size_t count = 0;
+    for (size_t k = 0; k < scene.cloud.label.size(); ++k) {
+      if (scene.cloud.label[k] != scene.shapes[t].label) continue;
+      centre += scene.cloud.cloud.positions[k].cast<double>();
+      ++count;
+    }
+    centre /= static_cast<double>(count);
+    EXPECT_LT(std::abs(plane->normal.dot(centre) + plane->d), 0.25 * kSigma)
+        << "off the face at its centre";
   }
 }
 

@@ -10,6 +10,9 @@
 // takes the label, its outlier flag is cleared, its normal becomes the shape's (signed like its
 // neighbours'), its ε and σ its neighbours' mean. Mixed pixels, stray returns and scattered
 // outliers stay outliers: they lie off the shapes, or among points that no shape holds.
+// A shape that gained points is fitted again on all of them: the flagged points are not a
+// random sample of a face's, since noise that moves a point into a solid brings the faces across
+// into its neighbourhood; without them the CAD part's faces at 2 % noise lie up to 0.6 σ outside.
 //
 //   PRIMESH_ASSIGN_OR_RETURN(Detection d, Detect(cloud, estimates, options, context));
 //   PRIMESH_ASSIGN_OR_RETURN(size_t claimed, ClaimOutliers(cloud, options, estimates, d, context));
@@ -28,7 +31,7 @@ namespace primesh::detect {
 
 // Claims estimation outliers for the detected shapes as described above, in place: `estimates`
 // (outlier flag, normal, ε, σ and level of the claimed points; the diagnostic counters keep what
-// estimation found) and `detection` (labels, each primitive's point_count and rms). Uses
+// estimation found) and `detection` (labels; each primitive's shape, point_count and rms). Uses
 // `options.sigma_factor` and `options.min_sigma_fraction_of_radius` as Detect does. Returns how
 // many points were claimed; the result does not depend on the thread count. kInvalidArgument when
 // the estimates or the labels are not of this cloud's points, or a label is no primitive's;
