@@ -909,30 +909,68 @@ absl::Status Detector::Finish(Detection& out) {
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (label_[i] >= 0) members[label_[i]].push_back(i);
   }
-  for (size_t s = 0; s < shapes; ++s) {
-    if (std::optional<Shape> simpler = internal::SimplerShape(
-            shapes_[s], members[s], ws_, options_.simpler_shape_support_ratio, enabled_)) {
-      shapes_[s] = *simpler;
-      ++out.replaced_by_simpler;
-    }
-  }
   std::vector<internal::OccupiedCells> occupied;
   occupied.reserve(shapes);
   for (size_t s = 0; s < shapes; ++s) {
     occupied.emplace_back(DomainCoordinates(shapes_[s], members[s]),
                           GridFor(shapes_[s], members[s]));
   }
-  // Smallest first: a shape gives way when larger kept shapes explain most of its points (a cone
-  // fitted into the corner of a box, a thin cylinder along one of its edges), within twice their
-  // band: what a large shape's support leaves behind is the tails of its noise beyond 3σ, and at
-  // high noise with outliers those tails and the outliers beside them make a shell round it (a
-  // spindle torus round a sphere, a cylinder through a cone) that is no surface of its own.
+  // Whether shape s explains point i: within twice its band, its normal within the loose bound,
+  // next to its points in its bitmap.
   auto explains = [&](size_t s, uint32_t i) {
     const Eigen::Vector3d& x = ws_.position[i];
     return Distance(shapes_[s], x) < kRedundantBand * ws_.tolerance[i] &&
            std::abs(NormalAt(shapes_[s], x).dot(ws_.normal[i])) >= ws_.loose_normal_cos[i] &&
            occupied[s].Near(Parameterize(shapes_[s], x));
   };
+  // A simpler shape that explains the points no other shape does takes the shape's place: a
+  // hole's wall at 1 % noise made a torus whose barrel also held the rims of the plate's faces
+  // round it, which those faces explain; without them a cylinder holds the rest. A shell of the
+  // shape (a shape it explains in turn, about to give way below) explains nothing here.
+  auto explained_share = [&](size_t s, size_t q) {
+    size_t n = 0;
+    for (uint32_t i : members[q]) n += explains(s, i);
+    return static_cast<double>(n) / static_cast<double>(std::max<size_t>(1, members[q].size()));
+  };
+  auto simpler_than = [&](const Shape& shape, std::span<const uint32_t> support) {
+    return internal::SimplerShape(shape, support, ws_, options_.simpler_shape_support_ratio,
+                                  enabled_);
+  };
+  for (size_t s = 0; s < shapes; ++s) {
+    PRIMESH_RETURN_IF_ERROR(context_.Check());
+    std::optional<Shape> simpler = simpler_than(shapes_[s], members[s]);
+    if (!simpler && TypeOf(shapes_[s]) != ShapeType::kPlane) {
+      std::vector<size_t> others;
+      for (size_t q = 0; q < shapes; ++q) {
+        if (q != s && explained_share(s, q) < options_.redundant_support_ratio) others.push_back(q);
+      }
+      std::vector<uint32_t> own;
+      for (uint32_t i : members[s]) {
+        if (std::none_of(others.begin(), others.end(), [&](size_t q) { return explains(q, i); })) {
+          own.push_back(i);
+        }
+      }
+      if (own.size() < members[s].size() && own.size() >= min_support_) {
+        // Fitted from the simpler shape in turn, the next simpler one may hold them too (a cone
+        // of a fifth of a degree from the torus, then the cylinder it is).
+        for (std::optional<Shape> next = simpler_than(shapes_[s], own); next;
+             next = simpler_than(*next, own)) {
+          simpler = next;
+        }
+      }
+    }
+    if (simpler) {
+      shapes_[s] = *simpler;
+      occupied[s] = internal::OccupiedCells(DomainCoordinates(shapes_[s], members[s]),
+                                            GridFor(shapes_[s], members[s]));
+      ++out.replaced_by_simpler;
+    }
+  }
+  // Smallest first: a shape gives way when larger kept shapes explain most of its points (a cone
+  // fitted into the corner of a box, a thin cylinder along one of its edges), within twice their
+  // band: what a large shape's support leaves behind is the tails of its noise beyond 3σ, and at
+  // high noise with outliers those tails and the outliers beside them make a shell round it (a
+  // spindle torus round a sphere, a cylinder through a cone) that is no surface of its own.
   std::vector<size_t> by_size(shapes);
   std::iota(by_size.begin(), by_size.end(), 0);
   std::stable_sort(by_size.begin(), by_size.end(),

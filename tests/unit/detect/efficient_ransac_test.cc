@@ -398,6 +398,28 @@ TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
   }
 }
 
+// The benchmark's machined part at 1 % noise: each hole's wall made a torus (R 33, r 20) whose
+// barrel also held the rims of the plate's faces round the hole. Those faces explain the rims;
+// what no other shape explains is the wall, which a cylinder holds.
+TEST(DetectTest, TheCadPartsHolesAreCylindersAtOnePercentNoise) {
+  const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, 1);
+  const double kSigma = 0.01 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
+  const Scene scene =
+      WithShapes(part, [](const std::string& n) { return n.rfind("hole_", 0) == 0; });
+  ASSERT_EQ(scene.shapes.size(), 2u);
+  const Outcome out = DetectScene(scene);
+  SCOPED_TRACE("detected:" + Describe(out.detection));
+  for (size_t t = 0; t < scene.shapes.size(); ++t) {
+    SCOPED_TRACE(::testing::Message() << "hole " << t);
+    ASSERT_GE(out.match[t], 0);
+    EXPECT_GE(out.iou[t], 0.5);
+    const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[t]].shape);
+    ASSERT_NE(cylinder, nullptr);
+    EXPECT_NEAR(cylinder->radius, 15.0, 0.5 * kSigma);
+    EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
+  }
+}
+
 // ν bounds the shapes reported, and a shape is reported with the points the final assignment
 // gives it, its edge bands included, where the blurred normals fail the search's stricter test.
 // The benchmark's 200k room: the side of its table holds 2 146 points at ν 1 996, 1 930 strictly.
