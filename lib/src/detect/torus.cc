@@ -160,8 +160,7 @@ bool Reproduces(const Torus& t, const std::array<Eigen::Vector3d, 4>& p,
 // normal lines amplify; a few Levenberg–Marquardt steps over all seven parameters on the four
 // oriented points (x as in TorusProblem) take it to the torus that fits them best. Residuals per
 // point: |p − c_circle(p)| − minor, and minor · (n × normal), the normal's deviation as the
-// displacement it makes at the tube's centre (the same for −n). 16 residuals, 7 parameters; a
-// numeric Jacobian is plenty for 4 points.
+// displacement it makes at the tube's centre (the same for −n). 16 residuals, 7 parameters.
 struct OrientedTorusProblem {
   const std::array<Eigen::Vector3d, 4>& p;
   const std::array<Eigen::Vector3d, 4>& n;
@@ -172,28 +171,58 @@ struct OrientedTorusProblem {
     return {center0 + x.head<3>(), u.normalized(), x[5], x[6]};
   }
   bool Residuals(const Eigen::VectorXd& x, Eigen::VectorXd* r) const {
+    return Evaluate(x, r, nullptr);
+  }
+  // Analytic: the polish runs for every torus candidate, and a numeric Jacobian's 14 extra
+  // evaluations made it a tenth of a real scan's detection. With q = center + major·radial the
+  // tube's centre nearest p, residual 0 is |p − q| − minor and 1–3 are minor·(n × N), N the unit
+  // p − q; everything follows from ∂(p − q)/∂x.
+  bool Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const {
     if (!(x[5] > 0.0) || !(x[6] > 0.0)) return false;
-    const Torus t = At(x);
+    const Eigen::Vector3d u = axis0 + x[3] * b1 + x[4] * b2;
+    const double u_norm = u.norm();
+    const Torus t{center0 + x.head<3>(), u / u_norm, x[5], x[6]};
+    const double major = t.major_radius, minor = t.minor_radius;
     r->resize(16);
+    if (jacobian) jacobian->resize(16, 7);
     for (int i = 0; i < 4; ++i) {
       const Meridian m = Decompose(t.center, t.axis, p[i]);
-      const double dr = m.rho - t.major_radius;
+      const double dr = m.rho - major;
       const double length = std::sqrt(dr * dr + m.h * m.h);
       const Eigen::Vector3d normal =
           length > 0.0 ? Eigen::Vector3d((dr * m.radial + m.h * t.axis) / length) : m.radial;
-      (*r)[4 * i] = length - t.minor_radius;
-      r->segment<3>(4 * i + 1) = t.minor_radius * n[i].cross(normal);
+      (*r)[4 * i] = length - minor;
+      r->segment<3>(4 * i + 1) = minor * n[i].cross(normal);
+      if (!jacobian) continue;
+      if (!(length > 0.0) || !(m.rho > 0.0)) return false;  // on the tube's centre or the axis
+      // ∂radial/∂v = (I − a·aᵀ − radial·radialᵀ)/ρ =: T/ρ, with v = p − center; a tilt da ⊥ a
+      // turns radial by −((v·da)·a + h·(I − radial·radialᵀ)·da)/ρ.
+      const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - t.axis * t.axis.transpose() -
+                                     m.radial * m.radial.transpose();
+      Eigen::Matrix<double, 3, 7> d;  // ∂(p − q)/∂x
+      d.leftCols<3>() = -Eigen::Matrix3d::Identity() + (major / m.rho) * across;
+      const Eigen::Vector3d v = p[i] - t.center;
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector3d bk = k == 0 ? b1 : b2;
+        const Eigen::Vector3d da = (bk - bk.dot(t.axis) * t.axis) / u_norm;
+        const Eigen::Vector3d turn =
+            -(v.dot(da) * t.axis + m.h * (da - m.radial.dot(da) * m.radial)) / m.rho;
+        d.col(3 + k) = -major * turn;
+      }
+      d.col(5) = -m.radial;
+      d.col(6).setZero();
+      // ∂|p − q| = N·∂(p − q); ∂N = (I − N·Nᵀ)·∂(p − q)/|p − q|.
+      const Eigen::Matrix<double, 1, 7> d_length = normal.transpose() * d;
+      const Eigen::Matrix<double, 3, 7> d_normal =
+          (Eigen::Matrix3d::Identity() - normal * normal.transpose()) * d / length;
+      Eigen::Matrix3d cross_n;
+      cross_n << 0.0, -n[i].z(), n[i].y(), n[i].z(), 0.0, -n[i].x(), -n[i].y(), n[i].x(), 0.0;
+      jacobian->row(4 * i) = d_length;
+      (*jacobian)(4 * i, 6) = -1.0;
+      jacobian->middleRows<3>(4 * i + 1) = minor * cross_n * d_normal;
+      jacobian->block<3, 1>(4 * i + 1, 6) = n[i].cross(normal);
     }
     return true;
-  }
-  bool Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const {
-    if (!Residuals(x, r)) return false;
-    // The coordinates are normalised to the set's extent: every parameter has size ~1.
-    const Eigen::VectorXd typical = Eigen::VectorXd::Ones(7);
-    auto residuals = [this](const Eigen::VectorXd& y, Eigen::VectorXd* ry) {
-      return Residuals(y, ry);
-    };
-    return !jacobian || internal::NumericJacobian(residuals, x, typical, 16, jacobian);
   }
 };
 
