@@ -70,7 +70,7 @@ LeastSquaresResult MinimizeLeastSquares(const Problem& problem, const Eigen::Vec
   result.x = x0;
   const Eigen::Index n = x0.size();
   Eigen::VectorXd r, r_trial;
-  Eigen::MatrixXd jacobian;
+  Eigen::MatrixXd jacobian, jacobian_trial;
   auto finite = [](const auto& m) { return m.allFinite(); };
   if (!problem.Evaluate(result.x, &r, &jacobian) || !finite(r) || !finite(jacobian)) {
     return result;
@@ -104,18 +104,17 @@ LeastSquaresResult MinimizeLeastSquares(const Problem& problem, const Eigen::Vec
         break;
       }
       const Eigen::VectorXd x_trial = result.x + step;
+      // With its Jacobian: most trials are accepted (Nielsen's update keeps λ small), and an
+      // accepted one would otherwise be evaluated twice.
       double cost_trial = std::numeric_limits<double>::infinity();
-      if (problem.Evaluate(x_trial, &r_trial, nullptr) && finite(r_trial)) {
+      if (problem.Evaluate(x_trial, &r_trial, &jacobian_trial) && finite(r_trial) &&
+          finite(jacobian_trial)) {
         cost_trial = 0.5 * r_trial.squaredNorm();
       }
       // Predicted decrease of the linear model: ½ δᵀ(λ·D²·δ − g).
       const double predicted = 0.5 * step.dot(lambda * scale.cwiseProduct(step) - gradient);
       const double gain = (cost - cost_trial) / std::max(predicted, 1e-300);
       if (cost_trial < cost && gain > 0.0) {
-        Eigen::MatrixXd jacobian_trial;
-        if (!problem.Evaluate(x_trial, &r_trial, &jacobian_trial) || !finite(jacobian_trial)) {
-          break;
-        }
         accepted = true;
         converged = cost - cost_trial <= options.cost_tolerance * cost || cost_trial == 0.0;
         result.x = x_trial;
