@@ -13,6 +13,7 @@
 #include "Eigen/Geometry"
 #include "least_squares.h"
 #include "primesh/detect/shapes.h"
+#include "probe.h"
 
 namespace primesh::detect {
 namespace {
@@ -35,24 +36,9 @@ constexpr double kMinApexDistance = 1e-9;
 // more than rounding.
 constexpr double kMinDirectionArea = 1e-12;
 
-struct HalfPlane {
-  double h;                // height along the axis
-  double rho;              // distance from the axis
-  Eigen::Vector3d radial;  // unit, from the axis towards p (a fixed choice when p is on it)
-};
-
-HalfPlane Decompose(const Cone& s, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d v = p - s.apex;
-  const double h = v.dot(s.axis);
-  // Twice (Gram–Schmidt's second pass): near the axis the first difference is rounding of |v|,
-  // which is not perpendicular to the axis.
-  Eigen::Vector3d w = v - h * s.axis;
-  w -= w.dot(s.axis) * s.axis;
-  const double rho = w.norm();
-  if (rho > 0.0) return {h, rho, w / rho};
-  Eigen::Vector3d b1, b2;
-  internal::PerpendicularBasis(s.axis, &b1, &b2);
-  return {h, rho, b1};
+// p in the half-plane through the axis and p.
+internal::AxialParts Decompose(const Cone& s, const Eigen::Vector3d& p) {
+  return internal::Decompose(s.apex, s.axis, p);
 }
 
 bool AllFinite(std::span<const Eigen::Vector3d> v) {
@@ -83,7 +69,7 @@ struct ConeProblem {
     if (jacobian) jacobian->resize(r->size(), 6);
     for (size_t i = 0; i < points.size(); ++i) {
       const auto row = static_cast<Eigen::Index>(i);
-      const HalfPlane q = Decompose(cone, points[i]);
+      const internal::AxialParts q = Decompose(cone, points[i]);
       const double t = q.rho * sin_a + q.h * cos_a;  // position along the generator
       if (t >= 0.0) {
         (*r)[row] = q.rho * cos_a - q.h * sin_a;
@@ -114,22 +100,13 @@ struct ConeProblem {
 }  // namespace
 
 double SignedDistance(const Cone& s, const Eigen::Vector3d& p) {
-  const HalfPlane q = Decompose(s, p);
-  const double sin_a = std::sin(s.half_angle), cos_a = std::cos(s.half_angle);
-  // Projection onto the generator's line: in front of the apex the distance is the offset from
-  // the line, behind it the distance to the apex (outside the cone).
-  if (q.rho * sin_a + q.h * cos_a < 0.0) return std::sqrt(q.rho * q.rho + q.h * q.h);
-  return q.rho * cos_a - q.h * sin_a;
+  return internal::Probe<Cone>(s).SignedDistance(p);
 }
 
 double Distance(const Cone& s, const Eigen::Vector3d& p) { return std::abs(SignedDistance(s, p)); }
 
-// The normal of the generator in p's half-plane. Behind the apex (nearest point: the apex, where
-// the cone has no normal) and on the axis (any half-plane) this is still a unit vector, as the
-// interface asks, and continuous from the nappe's side.
 Eigen::Vector3d NormalAt(const Cone& s, const Eigen::Vector3d& p) {
-  const HalfPlane q = Decompose(s, p);
-  return std::cos(s.half_angle) * q.radial - std::sin(s.half_angle) * s.axis;
+  return internal::Probe<Cone>(s).NormalAt(p);
 }
 
 // The cone developed into the plane (it is developable: an exact isometry away from the seam).
@@ -141,7 +118,7 @@ Eigen::Vector3d NormalAt(const Cone& s, const Eigen::Vector3d& p) {
 Eigen::Vector2d Parameterize(const Cone& s, const Eigen::Vector3d& p) {
   Eigen::Vector3d b1, b2;
   internal::PerpendicularBasis(s.axis, &b1, &b2);
-  const HalfPlane q = Decompose(s, p);
+  const internal::AxialParts q = Decompose(s, p);
   const double sin_a = std::sin(s.half_angle);
   const double along = std::max(0.0, q.rho * sin_a + q.h * std::cos(s.half_angle));
   const double phi = std::atan2(q.radial.dot(b2), q.radial.dot(b1));

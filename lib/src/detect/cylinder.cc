@@ -2,11 +2,11 @@
 // least-squares refit over a minimal parameterisation of the axis.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "Eigen/Geometry"
 #include "least_squares.h"
 #include "primesh/detect/shapes.h"
+#include "probe.h"
 
 namespace primesh::detect {
 namespace {
@@ -22,12 +22,6 @@ constexpr double kMaxRadiusRatio = 1.5;
 // The foot of the perpendicular from the origin to the line through x along the unit a.
 Eigen::Vector3d Foot(const Eigen::Vector3d& x, const Eigen::Vector3d& a) {
   return x - x.dot(a) * a;
-}
-
-// p − axis_point without its component along the axis.
-Eigen::Vector3d Radial(const Cylinder& s, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d w = p - s.axis_point;
-  return w - w.dot(s.axis) * s.axis;
 }
 
 // x = (α, β, s, t, r) relative to the initial cylinder, with (b1, b2) ⟂ a0: axis ∝ a0 + α·b1 +
@@ -69,7 +63,7 @@ struct CylinderProblem {
 }  // namespace
 
 double SignedDistance(const Cylinder& s, const Eigen::Vector3d& p) {
-  return Radial(s, p).norm() - s.radius;
+  return internal::Probe<Cylinder>(s).SignedDistance(p);
 }
 
 double Distance(const Cylinder& s, const Eigen::Vector3d& p) {
@@ -77,17 +71,7 @@ double Distance(const Cylinder& s, const Eigen::Vector3d& p) {
 }
 
 Eigen::Vector3d NormalAt(const Cylinder& s, const Eigen::Vector3d& p) {
-  Eigen::Vector3d radial = Radial(s, p);
-  // Removing the axial part twice keeps a short radial vector perpendicular to the axis: after
-  // one pass its rounding error, ~ε·|p|, may point anywhere.
-  radial -= radial.dot(s.axis) * s.axis;
-  const double length = radial.norm();
-  const double rounding =
-      64.0 * std::numeric_limits<double>::epsilon() * (p.norm() + s.axis_point.norm());
-  if (length > rounding) return radial / length;
-  Eigen::Vector3d b1, b2;  // on the axis: any radial direction, a fixed one
-  internal::PerpendicularBasis(s.axis, &b1, &b2);
-  return b1;
+  return internal::Probe<Cylinder>(s).NormalAt(p);
 }
 
 // The angle about the axis from the fixed reference b1 of PerpendicularBasis(axis), times the

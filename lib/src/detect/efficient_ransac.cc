@@ -8,7 +8,9 @@
 #include <numeric>
 #include <optional>
 #include <tuple>
+#include <type_traits>
 #include <utility>
+#include <variant>
 
 #include "bitmap.h"
 #include "coherent_labels.h"
@@ -238,10 +240,11 @@ class Detector {
     // One dispatch on the shape's type per subset rather than per point.
     std::visit(
         [&](const auto& shape) {
+          const internal::Probe<std::decay_t<decltype(shape)>> probe(shape);
           for (size_t j = subset_begin_[c.subsets]; j < subset_begin_[c.subsets + 1]; ++j) {
             if (shuffled_assigned_[j]) continue;
             ++c.tested;
-            c.hits += shuffled_.SupportWeight(shape, static_cast<uint32_t>(j));
+            c.hits += shuffled_.SupportWeight(probe, static_cast<uint32_t>(j));
           }
         },
         c.shape);
@@ -308,8 +311,9 @@ class Detector {
   }
   // The summed support weight of the points `support` (a candidate's exact score on them).
   double Score(const Shape& shape, std::span<const uint32_t> support) const {
+    const internal::Probe<Shape> probe(shape);
     double score = 0.0;
-    for (uint32_t i : support) score += ws_.SupportWeight(shape, i);
+    for (uint32_t i : support) score += ws_.SupportWeight(probe, i);
     return score;
   }
   // `shape` refitted on the unassigned points it supports among (strided) positions [lo, hi) —
@@ -456,9 +460,10 @@ absl::Status Detector::Refine() {
 Shape Detector::LocallyRefitted(const Shape& shape, uint32_t lo, uint32_t hi) const {
   const size_t stride = std::max<size_t>(1, (hi - lo) / kLocalRefitPoints);
   auto local = [&](const Shape& s) {
+    const internal::Probe<Shape> probe(s);
     std::vector<uint32_t> in;
     for (uint32_t j = lo; j < hi; j += static_cast<uint32_t>(stride)) {
-      if (!assigned_[j] && ws_.Supports(s, j)) in.push_back(j);
+      if (!assigned_[j] && ws_.Supports(probe, j)) in.push_back(j);
     }
     return in;
   };
@@ -471,11 +476,16 @@ Shape Detector::LocallyRefitted(const Shape& shape, uint32_t lo, uint32_t hi) co
 
 std::vector<uint32_t> Detector::Support(const Shape& shape) const {
   std::vector<uint8_t> supports(ws_.size(), 0);
-  (void)ParallelFor(context_, ws_.size(), 8192, [&](size_t begin, size_t end, size_t) {
-    for (size_t i = begin; i < end; ++i) {
-      supports[i] = !assigned_[i] && ws_.Supports(shape, static_cast<uint32_t>(i));
-    }
-  });
+  std::visit(
+      [&](const auto& typed) {
+        const internal::Probe<std::decay_t<decltype(typed)>> probe(typed);
+        (void)ParallelFor(context_, ws_.size(), 8192, [&](size_t begin, size_t end, size_t) {
+          for (size_t i = begin; i < end; ++i) {
+            supports[i] = !assigned_[i] && ws_.Supports(probe, static_cast<uint32_t>(i));
+          }
+        });
+      },
+      shape);
   std::vector<uint32_t> out;
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (supports[i]) out.push_back(i);
@@ -690,10 +700,11 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
     both.insert(both.end(), members_[s].begin(), members_[s].end());
     const std::optional<Shape> joint = RefitOn(simpler ? shape : shapes_[s], both);
     if (!joint) continue;
+    const internal::Probe<Shape> probe(*joint);
     std::vector<uint32_t> supported;
     size_t supported_new = 0;  // the first ones, from `support`
     for (size_t j = 0; j < both.size(); ++j) {
-      if (!ws_.Supports(*joint, both[j])) continue;
+      if (!ws_.Supports(probe, both[j])) continue;
       supported.push_back(both[j]);
       if (j < support.size()) ++supported_new;
     }
@@ -782,9 +793,10 @@ std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::ComplexContende
       // Supporting points strided over the support: enough for a first refit, cheap on a shape
       // of a hundred thousand points.
       const size_t stride = std::max<size_t>(1, support.size() / kComplexRefitPoints);
+      const internal::Probe<Shape> probe(*fit);
       std::vector<uint32_t> in;
       for (size_t j = 0; j < support.size(); j += stride) {
-        if (ws_.Supports(*fit, support[j])) in.push_back(support[j]);
+        if (ws_.Supports(probe, support[j])) in.push_back(support[j]);
       }
       if (in.size() < std::max<size_t>(16, kComplexMinSupport / stride)) continue;
       if (std::optional<Shape> refit = RefitOn(*fit, in)) fit = refit;

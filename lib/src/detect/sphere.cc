@@ -6,6 +6,7 @@
 #include "Eigen/Geometry"
 #include "least_squares.h"
 #include "primesh/detect/shapes.h"
+#include "probe.h"
 
 namespace primesh::detect {
 namespace {
@@ -47,7 +48,7 @@ struct SphereProblem {
 }  // namespace
 
 double SignedDistance(const Sphere& s, const Eigen::Vector3d& p) {
-  return (p - s.center).norm() - s.radius;
+  return internal::Probe<Sphere>(s).SignedDistance(p);
 }
 
 double Distance(const Sphere& s, const Eigen::Vector3d& p) {
@@ -55,9 +56,7 @@ double Distance(const Sphere& s, const Eigen::Vector3d& p) {
 }
 
 Eigen::Vector3d NormalAt(const Sphere& s, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d w = p - s.center;
-  const double length = w.norm();
-  return length > 0.0 ? Eigen::Vector3d(w / length) : Eigen::Vector3d::UnitZ();
+  return internal::Probe<Sphere>(s).NormalAt(p);
 }
 
 // Longitude and latitude about the world z axis through the centre: a fixed frame, independent

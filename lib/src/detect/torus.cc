@@ -15,6 +15,7 @@
 #include "Eigen/SVD"
 #include "least_squares.h"
 #include "primesh/detect/shapes.h"
+#include "probe.h"
 
 namespace primesh::detect {
 namespace {
@@ -27,7 +28,7 @@ namespace {
 constexpr double kMinTransversalRank = 1e-6;
 // The in-meridian part of a point's normal must be at least this long: a normal line meets the
 // axis only if it lies in its point's meridian (exactly so for a real transversal).
-constexpr double kMinInMeridian = 0.5;
+constexpr double kMinInAxialParts = 0.5;
 // The profile circle's fit (centre and radius from 4 points and their in-meridian normal lines)
 // is degenerate below this singular-value ratio: collinear profile points with parallel normals
 // (a cylinder's points).
@@ -40,49 +41,10 @@ constexpr double kMinProfileRank = 1e-9;
 constexpr double kMaxPointDeviation = 0.5;
 constexpr double kMinNormalCosine = 0.7071067811865476;  // cos 45°
 
-struct Meridian {
-  double h;                // height along the axis
-  double rho;              // distance from the axis
-  Eigen::Vector3d radial;  // unit, from the axis towards p (a fixed choice when p is on it)
-};
-
-Meridian Decompose(const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
-                   const Eigen::Vector3d& p) {
-  const Eigen::Vector3d v = p - center;
-  const double h = v.dot(axis);
-  // Twice (Gram–Schmidt's second pass): near the axis the first difference is rounding of |v|,
-  // which is not perpendicular to the axis.
-  Eigen::Vector3d w = v - h * axis;
-  w -= w.dot(axis) * axis;
-  const double rho = w.norm();
-  if (rho > 0.0) return {h, rho, w / rho};
-  Eigen::Vector3d b1, b2;
-  internal::PerpendicularBasis(axis, &b1, &b2);
-  return {h, rho, b1};
-}
-
-// The nearest point of the torus to the meridian point (ρ, h): its distance and the unit
-// direction (cos ψ, sin ψ), in (ρ, h), from the tube's centre (major, 0) to it.
-struct Foot {
-  double distance;  // signed: positive outside the tube
-  double cos_psi, sin_psi;
-};
-
-Foot NearestOnProfile(double major, double minor, double rho, double h) {
-  const double dr = rho - major;
-  const double length = std::sqrt(dr * dr + h * h);  // not std::hypot: slower, and no overflow here
-  // At the tube's centre every point of the circle is nearest; the outer equator is a fixed pick
-  // that belongs to the torus for every major > 0.
-  if (!(length > 0.0)) return {-minor, 1.0, 0.0};
-  const double c = dr / length, s = h / length;
-  if (major + minor * c >= 0.0) return {length - minor, c, s};
-  // A spindle torus whose radial projection falls across the axis: the nearest point of the arc
-  // is its end on the axis, at height ±√(minor² − major²) (minor > major here, since c ≥ −1).
-  const double end = std::copysign(std::sqrt(minor * minor - major * major), h);
-  // Inside the spindle's lemon the foot is still the arc's end; the sign says which side.
-  const double d = std::sqrt(rho * rho + (h - end) * (h - end));
-  return {length < minor ? -d : d, -major / minor, end / minor};
-}
+using internal::AxialParts;
+using internal::Decompose;
+using internal::NearestOnProfile;
+using internal::ProfileFoot;
 
 bool AllFinite(std::span<const Eigen::Vector3d> v) {
   return std::all_of(v.begin(), v.end(), [](const Eigen::Vector3d& x) { return x.allFinite(); });
@@ -104,7 +66,7 @@ Eigen::Vector3d Centroid(std::span<const Eigen::Vector3d> points) {
 std::optional<Torus> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
                                 const std::array<Eigen::Vector3d, 4>& n,
                                 const Eigen::Vector3d& origin, const Eigen::Vector3d& axis) {
-  std::array<Meridian, 4> m;
+  std::array<AxialParts, 4> m;
   std::array<Eigen::Vector2d, 4> q, dir;  // (ρ, h) and the in-meridian normal
   Eigen::Matrix<double, 8, 3> a;
   Eigen::Matrix<double, 8, 1> b;
@@ -116,7 +78,7 @@ std::optional<Torus> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
     q[i] = {m[i].rho, m[i].h};
     const Eigen::Vector2d in_meridian(n[i].dot(m[i].radial), n[i].dot(axis));
     const double length = in_meridian.norm();
-    if (!(length >= kMinInMeridian)) return std::nullopt;
+    if (!(length >= kMinInAxialParts)) return std::nullopt;
     dir[i] = in_meridian / length;
     a.row(2 * i) << kKasaWeight * 2.0 * q[i].x(), kKasaWeight * 2.0 * q[i].y(), -kKasaWeight;
     b[2 * i] = kKasaWeight * q[i].squaredNorm();
@@ -145,8 +107,8 @@ std::optional<Torus> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
 bool Reproduces(const Torus& t, const std::array<Eigen::Vector3d, 4>& p,
                 const std::array<Eigen::Vector3d, 4>& n) {
   for (int i = 0; i < 4; ++i) {
-    const Meridian m = Decompose(t.center, t.axis, p[i]);
-    const Foot f = NearestOnProfile(t.major_radius, t.minor_radius, m.rho, m.h);
+    const AxialParts m = Decompose(t.center, t.axis, p[i]);
+    const ProfileFoot f = NearestOnProfile(t.major_radius, t.minor_radius, m.rho, m.h);
     const double cosine = std::abs(n[i].dot(f.cos_psi * m.radial + f.sin_psi * t.axis));
     if (!(std::abs(f.distance) <= kMaxPointDeviation * t.minor_radius) ||
         !(cosine >= kMinNormalCosine)) {
@@ -186,7 +148,7 @@ struct OrientedTorusProblem {
     r->resize(16);
     if (jacobian) jacobian->resize(16, 7);
     for (int i = 0; i < 4; ++i) {
-      const Meridian m = Decompose(t.center, t.axis, p[i]);
+      const AxialParts m = Decompose(t.center, t.axis, p[i]);
       const double dr = m.rho - major;
       const double length = std::sqrt(dr * dr + m.h * m.h);
       const Eigen::Vector3d normal =
@@ -273,7 +235,7 @@ struct TorusProblem {
     if (jacobian) jacobian->resize(r->size(), 7);
     for (size_t i = 0; i < points.size(); ++i) {
       const auto row = static_cast<Eigen::Index>(i);
-      const Meridian m = Decompose(center, axis, points[i]);
+      const AxialParts m = Decompose(center, axis, points[i]);
       const double dr = m.rho - major;
       const double length = std::sqrt(dr * dr + m.h * m.h);
       (*r)[row] = length - minor;
@@ -296,16 +258,13 @@ struct TorusProblem {
 }  // namespace
 
 double SignedDistance(const Torus& s, const Eigen::Vector3d& p) {
-  const Meridian m = Decompose(s.center, s.axis, p);
-  return NearestOnProfile(s.major_radius, s.minor_radius, m.rho, m.h).distance;
+  return internal::Probe<Torus>(s).SignedDistance(p);
 }
 
 double Distance(const Torus& s, const Eigen::Vector3d& p) { return std::abs(SignedDistance(s, p)); }
 
 Eigen::Vector3d NormalAt(const Torus& s, const Eigen::Vector3d& p) {
-  const Meridian m = Decompose(s.center, s.axis, p);
-  const Foot f = NearestOnProfile(s.major_radius, s.minor_radius, m.rho, m.h);
-  return f.cos_psi * m.radial + f.sin_psi * s.axis;
+  return internal::Probe<Torus>(s).NormalAt(p);
 }
 
 // θ ∈ (−π, π] about the axis from PerpendicularBasis(axis)'s first vector, ψ ∈ (−π, π] about the
@@ -315,8 +274,8 @@ Eigen::Vector3d NormalAt(const Torus& s, const Eigen::Vector3d& p) {
 Eigen::Vector2d Parameterize(const Torus& s, const Eigen::Vector3d& p) {
   Eigen::Vector3d b1, b2;
   internal::PerpendicularBasis(s.axis, &b1, &b2);
-  const Meridian m = Decompose(s.center, s.axis, p);
-  const Foot f = NearestOnProfile(s.major_radius, s.minor_radius, m.rho, m.h);
+  const AxialParts m = Decompose(s.center, s.axis, p);
+  const ProfileFoot f = NearestOnProfile(s.major_radius, s.minor_radius, m.rho, m.h);
   const double theta = std::atan2(m.radial.dot(b2), m.radial.dot(b1));
   const double psi = std::atan2(f.sin_psi, f.cos_psi);
   return {s.major_radius * theta, s.minor_radius * psi};
@@ -333,7 +292,7 @@ Eigen::Vector2d Parameterize(const Torus& s, const Eigen::Vector3d& p) {
 // start, that still reproduces the points and normals within the gate is returned. The normals'
 // signs do not matter. Computed in coordinates centred on the set and scaled to its extent.
 // nullopt: wrong sizes, non-finite input or zero normals, a family of transversals
-// (kMinTransversalRank), no candidate with a determined profile (kMinInMeridian,
+// (kMinTransversalRank), no candidate with a determined profile (kMinInAxialParts,
 // kMinProfileRank) that passes the gate after polishing (kMaxPointDeviation, kMinNormalCosine),
 // or radii that are not positive or beyond kMaxRadiusPerExtent extents.
 std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,

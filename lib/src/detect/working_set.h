@@ -9,6 +9,7 @@
 
 #include "Eigen/Core"
 #include "primesh/detect/shapes.h"
+#include "probe.h"
 
 namespace primesh::detect::internal {
 
@@ -26,11 +27,18 @@ struct WorkingSet {
   size_t size() const { return position.size(); }
 
   // §2.2's support test: close within the point's own tolerance, normal agreeing (either sign).
-  // `S` is Shape or one of its types (a loop over many points dispatches on the type once).
+  // `S` is a Probe of Shape or of one of its types (a loop over many points probes the shape
+  // once, and dispatches on its type once), or the shape itself.
+  template <class S>
+  bool Supports(const Probe<S>& probe, uint32_t i) const {
+    double distance;
+    Eigen::Vector3d n;
+    return probe.Near(position[i], tolerance[i], &distance, &n) &&
+           std::abs(n.dot(normal[i])) >= min_normal_cos[i];
+  }
   template <class S>
   bool Supports(const S& shape, uint32_t i) const {
-    return Distance(shape, position[i]) < tolerance[i] &&
-           std::abs(NormalAt(shape, position[i]).dot(normal[i])) >= min_normal_cos[i];
+    return Supports(Probe<S>(shape), i);
   }
 
   // How well point i supports the shape, in [0, 1]: 0 when it does not, else the product of
@@ -40,13 +48,20 @@ struct WorkingSet {
   // points at the edge of its tolerance — scores far below one that runs through them. `S` as
   // for Supports.
   template <class S>
-  double SupportWeight(const S& shape, uint32_t i) const {
-    const double d = Distance(shape, position[i]) / tolerance[i];
+  double SupportWeight(const Probe<S>& probe, uint32_t i) const {
+    double distance;
+    Eigen::Vector3d n;
+    if (!probe.Near(position[i], tolerance[i], &distance, &n)) return 0.0;
+    const double d = distance / tolerance[i];
     if (!(d < 1.0)) return 0.0;
-    const double c = std::abs(NormalAt(shape, position[i]).dot(normal[i]));
+    const double c = std::abs(n.dot(normal[i]));
     const double c0 = min_normal_cos[i];
     if (c < c0) return 0.0;
     return (1.0 - d * d) * (c - c0) / (1.0 - c0);
+  }
+  template <class S>
+  double SupportWeight(const S& shape, uint32_t i) const {
+    return SupportWeight(Probe<S>(shape), i);
   }
 };
 
