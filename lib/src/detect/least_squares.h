@@ -57,6 +57,14 @@ struct LeastSquaresResult {
 // treats the problem as degenerate.
 inline constexpr double kMinReciprocalCondition = 1e-12;
 
+// JᵀJ by a symmetric rank update: half the products of a general one, and the refits' J has
+// thousands of rows.
+inline void Gram(const Eigen::MatrixXd& jacobian, Eigen::MatrixXd& jtj) {
+  jtj.setZero(jacobian.cols(), jacobian.cols());
+  jtj.selfadjointView<Eigen::Lower>().rankUpdate(jacobian.transpose());
+  jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
+}
+
 // Minimises ½‖r(x)‖² from x0. `problem` provides
 //   bool Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* residuals,
 //                 Eigen::MatrixXd* jacobian) const;
@@ -83,7 +91,7 @@ LeastSquaresResult MinimizeLeastSquares(const Problem& problem, const Eigen::Vec
   Eigen::VectorXd scale(n);
   bool converged = cost == 0.0;
   while (!converged && result.iterations < options.max_iterations) {
-    jtj.noalias() = jacobian.transpose() * jacobian;
+    Gram(jacobian, jtj);
     const Eigen::VectorXd gradient = jacobian.transpose() * r;
     // A column of zeros (a parameter with no effect) gets a tiny floor so that the damped system
     // stays solvable (its step is then 0); the conditioning check below reports the degeneracy.
@@ -134,7 +142,7 @@ LeastSquaresResult MinimizeLeastSquares(const Problem& problem, const Eigen::Vec
   result.converged = converged;
   result.final_cost = cost;
   // Conditioning at the solution, scale-free through the column normalisation.
-  jtj.noalias() = jacobian.transpose() * jacobian;
+  Gram(jacobian, jtj);
   const Eigen::VectorXd inv_norm = jtj.diagonal().cwiseSqrt().cwiseMax(1e-300).cwiseInverse();
   const Eigen::MatrixXd normalised = inv_norm.asDiagonal() * jtj * inv_norm.asDiagonal();
   const Eigen::VectorXd eigenvalues =
