@@ -16,6 +16,7 @@
 #include "coherent_labels.h"
 #include "competition.h"
 #include "octree.h"
+#include "point_blocks.h"
 #include "primesh/cloud/spatial_order.h"
 #include "primesh/core/parallel.h"
 #include "primesh/core/random.h"
@@ -167,6 +168,7 @@ class Detector {
         sensor_(sensor),
         context_(context),
         octree_(SortedCodes()),
+        blocks_(ws_),
         assigned_(ws_.size(), 0),
         label_(ws_.size(), -1),
         remaining_(ws_.size()) {
@@ -352,6 +354,7 @@ class Detector {
   double scene_diagonal_ = 0.0;  // of the working set
   RunContext& context_;
   internal::MortonOctree octree_;
+  internal::PointBlocks blocks_;
   bool enabled_[kShapeTypeCount] = {};
   int max_minimal_ = 0;
   std::vector<uint32_t> permutation_;
@@ -479,9 +482,12 @@ std::vector<uint32_t> Detector::Support(const Shape& shape) const {
   std::visit(
       [&](const auto& typed) {
         const internal::Probe<std::decay_t<decltype(typed)>> probe(typed);
-        (void)ParallelFor(context_, ws_.size(), 8192, [&](size_t begin, size_t end, size_t) {
-          for (size_t i = begin; i < end; ++i) {
-            supports[i] = !assigned_[i] && ws_.Supports(probe, static_cast<uint32_t>(i));
+        (void)ParallelFor(context_, blocks_.size(), 64, [&](size_t first, size_t last, size_t) {
+          for (size_t b = first; b < last; ++b) {
+            if (!blocks_.MayReach(probe, b)) continue;
+            for (uint32_t i = blocks_.begin(b); i < blocks_.end(b); ++i) {
+              supports[i] = !assigned_[i] && ws_.Supports(probe, i);
+            }
           }
         });
       },
@@ -594,13 +600,16 @@ bool Detector::ReachesMinSupport(const Shape& shape, std::span<const uint32_t> s
   const internal::OccupiedCells occupied(DomainCoordinates(shape, support),
                                          GridFor(shape, support));
   std::vector<uint8_t> claimed(ws_.size(), 0);
-  (void)ParallelFor(context_, ws_.size(), 8192, [&](size_t begin, size_t end, size_t) {
-    for (size_t i = begin; i < end; ++i) {
-      const auto k = static_cast<uint32_t>(i);
-      if (assigned_[i] && label_[i] < 0) continue;  // the scanner's own returns
-      if (!Claims(shape, occupied, k)) continue;
-      claimed[i] = !assigned_[i] ||
-                   Distance(shape, ws_.position[i]) < Distance(shapes_[label_[i]], ws_.position[i]);
+  const internal::Probe<Shape> probe(shape);
+  (void)ParallelFor(context_, blocks_.size(), 64, [&](size_t first, size_t last, size_t) {
+    for (size_t b = first; b < last; ++b) {
+      if (!blocks_.MayReach(probe, b)) continue;  // Claims tests the distance first
+      for (uint32_t i = blocks_.begin(b); i < blocks_.end(b); ++i) {
+        if (assigned_[i] && label_[i] < 0) continue;  // the scanner's own returns
+        if (!Claims(shape, occupied, i)) continue;
+        claimed[i] = !assigned_[i] || Distance(shape, ws_.position[i]) <
+                                          Distance(shapes_[label_[i]], ws_.position[i]);
+      }
     }
   });
   return static_cast<size_t>(std::count(claimed.begin(), claimed.end(), 1)) >= min_support_;

@@ -68,6 +68,14 @@ inline ProfileFoot NearestOnProfile(double major, double minor, double rho, doub
   return {length < minor ? -d : d, -major / minor, end / minor};
 }
 
+// Probe<S> for each shape type and for Shape:
+//   double SignedDistance(p) const;         // shapes.h's SignedDistance
+//   Eigen::Vector3d NormalAt(p) const;      // shapes.h's NormalAt
+//   bool Near(p, limit, &distance, &normal) const;
+//       whether |signed distance| < limit; then also that distance and the normal
+//   bool DistanceIsExact() const;
+//       whether |SignedDistance| is the Euclidean distance to the surface, hence changes by at
+//       most |p − q| between p and q
 template <class S>
 class Probe;
 
@@ -77,7 +85,6 @@ class Probe<Plane> {
   explicit Probe(const Plane& s) : s_(s) {}
   double SignedDistance(const Eigen::Vector3d& p) const { return s_.normal.dot(p) + s_.d; }
   Eigen::Vector3d NormalAt(const Eigen::Vector3d&) const { return s_.normal; }
-  // Whether |signed distance| < limit; then also the distance and the normal.
   bool Near(const Eigen::Vector3d& p, double limit, double* distance,
             Eigen::Vector3d* normal) const {
     *distance = std::abs(SignedDistance(p));
@@ -85,6 +92,8 @@ class Probe<Plane> {
     *normal = s_.normal;
     return true;
   }
+
+  bool DistanceIsExact() const { return true; }
 
  private:
   Plane s_;
@@ -111,6 +120,8 @@ class Probe<Sphere> {
     return true;
   }
 
+  bool DistanceIsExact() const { return true; }
+
  private:
   static Eigen::Vector3d Direction(const Eigen::Vector3d& w, double length) {
     return length > 0.0 ? Eigen::Vector3d(w / length) : Eigen::Vector3d::UnitZ();
@@ -132,6 +143,8 @@ class Probe<Cylinder> {
     *normal = NormalFrom(radial, p);
     return true;
   }
+
+  bool DistanceIsExact() const { return true; }
 
  private:
   // p − axis_point without its component along the axis.
@@ -182,6 +195,8 @@ class Probe<Cone> {
     return true;
   }
 
+  bool DistanceIsExact() const { return true; }
+
  private:
   double SignedDistanceOf(const AxialParts& q) const {
     if (q.rho * sin_a_ + q.h * cos_a_ < 0.0) return std::sqrt(q.rho * q.rho + q.h * q.h);
@@ -216,6 +231,10 @@ class Probe<Torus> {
     return true;
   }
 
+  // A spindle torus's distance inside its lemon is to the cusps, which may be further than the
+  // outer surface.
+  bool DistanceIsExact() const { return s_.minor_radius < s_.major_radius; }
+
  private:
   Eigen::Vector3d NormalOf(const AxialParts& m, const ProfileFoot& f) const {
     return f.cos_psi * m.radial + f.sin_psi * s_.axis;
@@ -240,6 +259,10 @@ class Probe<Shape> {
   bool Near(const Eigen::Vector3d& p, double limit, double* distance,
             Eigen::Vector3d* normal) const {
     return std::visit([&](const auto& q) { return q.Near(p, limit, distance, normal); }, probe_);
+  }
+
+  bool DistanceIsExact() const {
+    return std::visit([](const auto& q) { return q.DistanceIsExact(); }, probe_);
   }
 
  private:

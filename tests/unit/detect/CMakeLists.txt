@@ -14,3 +14,5 @@ primesh_test(NAME scan_scenes_test SRCS scan_scenes_test.cc DEPS primesh::detect
 primesh_test(NAME claim_outliers_test SRCS claim_outliers_test.cc DEPS primesh::detect)
 primesh_test(NAME coherent_labels_test SRCS coherent_labels_test.cc DEPS primesh::detect)
 target_include_directories(coherent_labels_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src/detect)
+primesh_test(NAME point_blocks_test SRCS point_blocks_test.cc DEPS primesh::detect)
+target_include_directories(point_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src/detect)
