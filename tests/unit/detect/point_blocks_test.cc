@@ -33,8 +33,7 @@ WorkingSet Clusters(size_t clusters, uint64_t seed) {
 
 std::vector<Shape> SomeShapes() {
   const Eigen::Vector3d tilted = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
-  return {Plane{tilted, -0.2},
-          Sphere{{0.5, -0.4, 0.1}, 1.1},
+  return {Plane{tilted, -0.2}, Sphere{{0.5, -0.4, 0.1}, 1.1},
           Cylinder{{0.1, 0.2, 0.0}, tilted, 0.7},
           Cone{{-0.5, 0.3, -1.0}, Eigen::Vector3d::UnitZ(), 0.6},
           Torus{{0.0, 0.0, 0.3}, tilted, 1.2, 0.4}};
