@@ -479,12 +479,14 @@ Shape Detector::LocallyRefitted(const Shape& shape, uint32_t lo, uint32_t hi) co
 
 std::vector<uint32_t> Detector::Support(const Shape& shape) const {
   std::vector<uint8_t> supports(ws_.size(), 0);
+  std::vector<uint8_t> reached(blocks_.size(), 0);
   std::visit(
       [&](const auto& typed) {
         const internal::Probe<std::decay_t<decltype(typed)>> probe(typed);
         (void)ParallelFor(context_, blocks_.size(), 64, [&](size_t first, size_t last, size_t) {
           for (size_t b = first; b < last; ++b) {
             if (!blocks_.MayReach(probe, b)) continue;
+            reached[b] = 1;
             for (uint32_t i = blocks_.begin(b); i < blocks_.end(b); ++i) {
               supports[i] = !assigned_[i] && ws_.Supports(probe, i);
             }
@@ -493,8 +495,11 @@ std::vector<uint32_t> Detector::Support(const Shape& shape) const {
       },
       shape);
   std::vector<uint32_t> out;
-  for (uint32_t i = 0; i < ws_.size(); ++i) {
-    if (supports[i]) out.push_back(i);
+  for (size_t b = 0; b < blocks_.size(); ++b) {
+    if (!reached[b]) continue;
+    for (uint32_t i = blocks_.begin(b); i < blocks_.end(b); ++i) {
+      if (supports[i]) out.push_back(i);
+    }
   }
   return out;
 }
