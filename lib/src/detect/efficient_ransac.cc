@@ -1020,19 +1020,28 @@ absl::Status Detector::Finish(Detection& out) {
   }
   std::vector<int32_t> relabel(ws_.size(), -1);
   std::vector<internal::ClaimList> claims(ws_.size());
+  std::vector<internal::Probe<Shape>> probes;
+  for (const Shape& shape : shapes_) probes.emplace_back(shape);
   PRIMESH_RETURN_IF_ERROR(
-      ParallelFor(context_, ws_.size(), 4096, [&](size_t begin, size_t end, size_t) {
-        for (size_t i = begin; i < end; ++i) {
-          claims[i].fill(-1);
-          int count = 0;
-          double best = std::numeric_limits<double>::infinity();
+      ParallelFor(context_, blocks_.size(), 32, [&](size_t first, size_t last, size_t) {
+        std::vector<size_t> reaching;  // the kept shapes that may claim a point of the run
+        for (size_t b = first; b < last; ++b) {
+          reaching.clear();
           for (size_t s = 0; s < shapes; ++s) {
-            if (!kept[s] || !Claims(shapes_[s], occupied[s], static_cast<uint32_t>(i))) continue;
-            if (count < internal::kMaxClaims) claims[i][count++] = static_cast<int32_t>(s);
-            const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
-            if (d < best) {
-              best = d;
-              relabel[i] = static_cast<int32_t>(s);
+            if (kept[s] && blocks_.MayReach(probes[s], b)) reaching.push_back(s);
+          }
+          for (uint32_t i = blocks_.begin(b); i < blocks_.end(b); ++i) {
+            claims[i].fill(-1);
+            int count = 0;
+            double best = std::numeric_limits<double>::infinity();
+            for (size_t s : reaching) {
+              if (!Claims(shapes_[s], occupied[s], i)) continue;
+              if (count < internal::kMaxClaims) claims[i][count++] = static_cast<int32_t>(s);
+              const double d = Distance(shapes_[s], ws_.position[i]) / ws_.tolerance[i];
+              if (d < best) {
+                best = d;
+                relabel[i] = static_cast<int32_t>(s);
+              }
             }
           }
         }
