@@ -116,8 +116,9 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
                                   const WorkingSet& points, double ratio,
                                   const bool (&enabled)[kShapeTypeCount]) {
   for (const Shape& contender : SimplerContenders(shape, support, points, enabled)) {
+    const Probe<Shape> probe(contender);
     size_t supported = 0;
-    for (uint32_t i : support) supported += points.Supports(contender, i);
+    for (uint32_t i : support) supported += points.Supports(probe, i);
     if (static_cast<double>(supported) >= ratio * static_cast<double>(support.size())) {
       return contender;  // the contenders come simplest first
     }

@@ -53,7 +53,6 @@ struct WorkingSet {
     Eigen::Vector3d n;
     if (!probe.Near(position[i], tolerance[i], &distance, &n)) return 0.0;
     const double d = distance / tolerance[i];
-    if (!(d < 1.0)) return 0.0;
     const double c = std::abs(n.dot(normal[i]));
     const double c0 = min_normal_cos[i];
     if (c < c0) return 0.0;
