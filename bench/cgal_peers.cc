@@ -43,10 +43,10 @@ namespace {
 namespace rg = CGAL::Shape_detection::Point_set;
 using NeighborQuery = rg::K_neighbor_query<Kernel, PwnVector, PointMap>;
 using PlaneRegion = rg::Least_squares_plane_fit_region<Kernel, PwnVector, PointMap, NormalMap>;
-using PlaneSorting = rg::Least_squares_plane_fit_sorting<Kernel, PwnVector, NeighborQuery, PointMap>;
-using RegionGrowing =
-    CGAL::Shape_detection::Region_growing<PwnVector, NeighborQuery, PlaneRegion,
-                                          typename PlaneSorting::Seed_map>;
+using PlaneSorting =
+    rg::Least_squares_plane_fit_sorting<Kernel, PwnVector, NeighborQuery, PointMap>;
+using RegionGrowing = CGAL::Shape_detection::Region_growing<PwnVector, NeighborQuery, PlaneRegion,
+                                                            typename PlaneSorting::Seed_map>;
 
 constexpr int kNeighbors = 12;  // CGAL's examples
 
@@ -63,8 +63,7 @@ struct Run {
 };
 
 // Efficient RANSAC reorders its input range: it runs on a copy, mapped back by the stored index.
-Run RunRansac(const PwnVector& input, size_t min_points, double diagonal,
-              double epsilon_fraction) {
+Run RunRansac(const PwnVector& input, size_t min_points, double diagonal, double epsilon_fraction) {
   Run run{.method = "cgal_ransac", .epsilon_fraction = epsilon_fraction};
   PwnVector points = input;
   const auto start = std::chrono::steady_clock::now();
@@ -109,11 +108,8 @@ bool WriteLabels(const std::string& path, const std::vector<int32_t>& labels) {
   return static_cast<bool>(out);
 }
 
-}  // namespace
-}  // namespace primesh::bench
-
-int main(int argc, char** argv) {
-  using namespace primesh::bench;
+// The command line; main() only calls it, so that the body needs no namespace prefixes.
+int Main(int argc, char** argv) {
   std::string input, dir;
   size_t min_points = 0;
   int threads = 2;
@@ -191,7 +187,7 @@ int main(int argc, char** argv) {
       const Run run = ransac ? RunRansac(points, min_points, diagonal, eps)
                              : RunRegionGrowing(points, min_points, diagonal, eps);
       const std::string file = run.method + "_" + std::to_string(index++) + ".i32";
-      if (!WriteLabels(dir + "/" + file, run.labels)) {
+      if (!WriteLabels(std::string(dir).append("/").append(file), run.labels)) {
         std::cerr << "cgal_peers: cannot write " << dir << "/" << file << "\n";
         return 1;
       }
@@ -207,3 +203,8 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace
+}  // namespace primesh::bench
+
+int main(int argc, char** argv) { return primesh::bench::Main(argc, argv); }

@@ -92,7 +92,10 @@ struct Case {
 };
 
 std::vector<Case> Cases(bool quick, const std::string& only, size_t points) {
-  using namespace primesh::testing;
+  using primesh::testing::CadPartScene;
+  using primesh::testing::IndoorRoomScene;
+  using primesh::testing::PipeRackScene;
+  using primesh::testing::StreetFacadeScene;
   auto cad = [](size_t n, uint64_t s) { return CadPartScene(n, 0.02, s); };
   const size_t n = quick ? 50'000 : 200'000;
   std::vector<Case> cases = {{"room", n, IndoorRoomScene},
@@ -118,11 +121,8 @@ bool Better(const SceneRun& a, const SceneRun& b) {
   return fa != fb ? fa > fb : a.detect_seconds < b.detect_seconds;
 }
 
-}  // namespace
-}  // namespace primesh::bench
-
-int main(int argc, char** argv) {
-  using namespace primesh::bench;
+// The command line; main() only calls it, so that the body needs no namespace prefixes.
+int Main(int argc, char** argv) {
   int threads = 2;
   uint64_t seed = 1;
   bool quick = false;
@@ -212,3 +212,8 @@ int main(int argc, char** argv) {
   std::cout << "\n" << table << "\nCGAL sweeps:\n" << sweeps << details;
   return 0;
 }
+
+}  // namespace
+}  // namespace primesh::bench
+
+int main(int argc, char** argv) { return primesh::bench::Main(argc, argv); }

@@ -19,7 +19,7 @@ namespace {
 // The current resident set size, from /proc/self/statm.
 double CurrentRssBytes() {
   std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
+  int64_t pages = 0, resident = 0;
   statm >> pages >> resident;
   return static_cast<double>(resident) * 4096.0;
 }

@@ -114,11 +114,8 @@ double MedianInlierSigma(const testing::LabeledCloud& c) {
   return sigma[sigma.size() / 2];
 }
 
-}  // namespace
-}  // namespace primesh::bench
-
-int main(int argc, char** argv) {
-  using namespace primesh;
+// The command line; main() only calls it, so that the body needs no namespace prefixes.
+int Main(int argc, char** argv) {
   std::string scene_name, dir;
   size_t points = 200'000;
   double noise = 0.02, density = 2.0;
@@ -150,13 +147,14 @@ int main(int argc, char** argv) {
   }
   const testing::BenchmarkScene scene = bench::Make(scene_name, points, noise, seed);
   const testing::LabeledCloud reference =
-      density > 0 ? testing::NoiseFreeReference(scene, density, seed + 100) : testing::LabeledCloud{};
+      density > 0 ? testing::NoiseFreeReference(scene, density, seed + 100)
+                  : testing::LabeledCloud{};
   for (const auto& [file, status] :
        {std::pair{"cloud.ply", bench::WriteXyz(dir + "/cloud.ply", scene.points, false)},
-        std::pair{"labels.ply",
-                  io::WritePlyVertices(dir + "/labels.ply",
-                                       {{"label", std::vector<int32_t>(scene.points.label.begin(),
-                                                                       scene.points.label.end())}})},
+        std::pair{"labels.ply", io::WritePlyVertices(
+                                    dir + "/labels.ply",
+                                    {{"label", std::vector<int32_t>(scene.points.label.begin(),
+                                                                    scene.points.label.end())}})},
         std::pair{"reference.ply", density > 0
                                        ? bench::WriteXyz(dir + "/reference.ply", reference, true)
                                        : absl::OkStatus()}}) {
@@ -165,17 +163,21 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  const nlohmann::json meta = {
-      {"name", scene.name},
-      {"points", scene.points.size()},
-      {"reference_points", reference.size()},
-      {"reference_density", density},
-      {"seed", seed},
-      {"noise_fraction", scene_name == "cad_part" ? noise : 0.0},
-      {"diagonal", scene.points.cloud.BoundingBox().diagonal().norm()},
-      {"sigma", bench::MedianInlierSigma(scene.points)},
-      {"sensor", bench::SensorJson(scene.sensor)},
-      {"shapes", bench::ShapesJson(scene)}};
+  const nlohmann::json meta = {{"name", scene.name},
+                               {"points", scene.points.size()},
+                               {"reference_points", reference.size()},
+                               {"reference_density", density},
+                               {"seed", seed},
+                               {"noise_fraction", scene_name == "cad_part" ? noise : 0.0},
+                               {"diagonal", scene.points.cloud.BoundingBox().diagonal().norm()},
+                               {"sigma", bench::MedianInlierSigma(scene.points)},
+                               {"sensor", bench::SensorJson(scene.sensor)},
+                               {"shapes", bench::ShapesJson(scene)}};
   std::ofstream(dir + "/scene.json") << meta.dump(1) << "\n";
   return 0;
 }
+
+}  // namespace
+}  // namespace primesh::bench
+
+int main(int argc, char** argv) { return primesh::bench::Main(argc, argv); }

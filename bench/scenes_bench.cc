@@ -24,7 +24,10 @@ struct Case {
 };
 
 std::vector<Case> Cases(bool quick) {
-  using namespace primesh::testing;
+  using primesh::testing::CadPartScene;
+  using primesh::testing::IndoorRoomScene;
+  using primesh::testing::PipeRackScene;
+  using primesh::testing::StreetFacadeScene;
   auto cad = [](size_t n, uint64_t s) { return CadPartScene(n, 0.02, s); };
   if (quick) {
     return {{"room", 50'000, IndoorRoomScene},

@@ -770,7 +770,7 @@ void JobManager::WorkerLoop() {
   }
 }
 
-void JobManager::Transition(const std::string& id, v1::Job job, v1::Job::State from) {
+void JobManager::Transition(const std::string& id, const v1::Job& job, v1::Job::State from) {
   if (absl::Status s = store_->UpdateJob(id, job); !s.ok()) {
     LogEvent({{"event", "store_failed"}, {"job", job.name()}, {"error", s.ToString()}});
   }

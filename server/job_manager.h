@@ -143,7 +143,7 @@ class JobManager {
   absl::Status Execute(const v1::Job& job, RunContext& context, v1::JobResult& result);
   void OnProgress(const std::string& id, std::string_view stage, double fraction);
   // Stores `job` (its final or a new state) and tells the watchers. Logs the transition.
-  void Transition(const std::string& id, v1::Job job, v1::Job::State from);
+  void Transition(const std::string& id, const v1::Job& job, v1::Job::State from);
   void NotifyLocked(const std::string& id, const v1::Job& job);
   std::string NewId();
   std::shared_ptr<std::mutex> UploadMutex(const std::string& id);

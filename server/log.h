@@ -16,7 +16,7 @@ using LogField = std::pair<std::string_view, std::string>;
 void LogEvent(std::initializer_list<LogField> fields);
 
 // Silences LogEvent (tests that would otherwise print thousands of lines).
-void SetLogEnabled(bool enabled);
+void SetLogEnabled(bool value);
 
 }  // namespace primesh::server
 

@@ -9,8 +9,7 @@
 
 namespace primesh::server {
 
-absl::StatusOr<pipeline::ReconstructOptions> ToLibraryOptions(
-    const v1::ReconstructionOptions& options);
+absl::StatusOr<pipeline::ReconstructOptions> ToLibraryOptions(const v1::ReconstructionOptions& in);
 
 }  // namespace primesh::server
 

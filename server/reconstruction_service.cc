@@ -99,7 +99,7 @@ class WatchJobReactor final : public grpc::ServerWriteReactor<v1::Job> {
     }
     service_->manager().Watch(
         request.name(), [this](const v1::Job& job) { OnSnapshot(job); },
-        [this](absl::Status status) {
+        [this](const absl::Status& status) {
           {
             std::lock_guard lock(mutex_);
             if (finishing_) return;
@@ -295,8 +295,9 @@ grpc::ServerUnaryReactor* ReconstructionService::Unary(grpc::CallbackServerConte
     return reactor;
   }
   start([this, reactor, context, method, begin, response](absl::StatusOr<Response> result) {
-    if (result.ok()) *response = *std::move(result);
-    reactor->Finish(Record(method, *context, begin, result.status()));
+    const absl::Status status = result.status();
+    if (status.ok()) *response = *std::move(result);
+    reactor->Finish(Record(method, *context, begin, status));
   });
   return reactor;
 }
@@ -358,7 +359,7 @@ grpc::ServerUnaryReactor* ReconstructionService::DeleteJob(grpc::CallbackServerC
                                                            const v1::DeleteJobRequest* request,
                                                            google::protobuf::Empty* response) {
   return Unary(context, "DeleteJob", response, [&](Done<google::protobuf::Empty> done) {
-    manager_->DeleteJob(request->name(), [done = std::move(done)](absl::Status s) {
+    manager_->DeleteJob(request->name(), [done = std::move(done)](const absl::Status& s) {
       if (s.ok()) {
         done(google::protobuf::Empty());
       } else {

@@ -6,8 +6,10 @@
 #include "commands.h"
 #include "exit_codes.h"
 
-int main(int argc, char** argv) {
-  using namespace primesh::cli;
+namespace primesh::cli {
+namespace {
+
+int Main(int argc, char** argv) {
   CLI::App app("primesh: fitted primitives, boundary curves and a stitched mesh from a 3D scan");
   app.require_subcommand(1);
   app.set_version_flag("--version", "primesh 0.1.0");
@@ -48,3 +50,8 @@ int main(int argc, char** argv) {
     return kExitFailed;
   }
 }
+
+}  // namespace
+}  // namespace primesh::cli
+
+int main(int argc, char** argv) { return primesh::cli::Main(argc, argv); }

@@ -1,6 +1,7 @@
 // primesh submit / watch / fetch / cancel / list: the client of primesh-server.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -286,8 +287,8 @@ int RunList(const ListArgs& args) {
     for (const v1::Job& job : response.jobs()) {
       std::printf("%s\t%s\t%3d%%\t%s\t%s\n", job.name().c_str(),
                   v1::Job::State_Name(job.state()).c_str(),
-                  static_cast<int>(job.progress().fraction() * 100 + 0.5), job.upload().c_str(),
-                  job.error().message().c_str());
+                  static_cast<int>(std::lround(job.progress().fraction() * 100)),
+                  job.upload().c_str(), job.error().message().c_str());
     }
     if (response.next_page_token().empty()) break;
     request.set_page_token(response.next_page_token());
@@ -321,7 +322,7 @@ int RunHealth(const HealthArgs& args) {
   std::promise<grpc::Status> done;
   stub.UnaryCall(context.get(), "/grpc.health.v1.Health/Check", grpc::StubOptions(),
                  &request_buffer, &response_buffer,
-                 [&done](grpc::Status status) { done.set_value(status); });
+                 [&done](const grpc::Status& status) { done.set_value(status); });
   grpc::Status status = done.get_future().get();
   if (!status.ok()) return ReportRpcFailure("health", status);
   std::vector<grpc::Slice> slices;

@@ -153,7 +153,7 @@ class ProcessTest : public ::testing::Test {
  protected:
   std::string Data() const { return dir_.path() + "/data"; }
   std::string Scan(int points, size_t min_bytes = 0) {
-    const std::string path = dir_.path() + "/box" + std::to_string(points) + ".xyz";
+    std::string path = dir_.path() + "/box" + std::to_string(points) + ".xyz";
     WriteFile(path, BoxScanText(points, 4, min_bytes));
     return path;
   }
@@ -338,17 +338,19 @@ TEST_F(ProcessTest, AJobInterruptedMoreThanMaxAttemptsFails) {
   EXPECT_THAT(failed.error().message(), HasSubstr("interrupted"));
 }
 
-// A free loopback port (bound and released; the server binds it right after).
+// A free loopback port (bound and released; the server binds it right after), or 0 when the
+// system gives none.
 int FreePort() {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return 0;
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address));
   socklen_t length = sizeof(address);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
+  const bool bound = bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
+                     getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0;
   close(fd);
-  return ntohs(address.sin_port);
+  return bound ? ntohs(address.sin_port) : 0;
 }
 
 // The response (headers and body) of GET `path` from `host_port`, HTTP/1.0, bounded to 10 s.
@@ -375,7 +377,9 @@ std::string HttpGet(const std::string& host_port, const std::string& path) {
 }
 
 TEST_F(ProcessTest, PrometheusMetricsCountRequestsJobsAndUploadBytes) {
-  const std::string metrics = "127.0.0.1:" + std::to_string(FreePort());
+  const int port = FreePort();
+  ASSERT_NE(port, 0) << "no free loopback port";
+  const std::string metrics = "127.0.0.1:" + std::to_string(port);
   ServerProcess server(Data(), dir_.path(), {"--metrics-listen", metrics});
   ASSERT_FALSE(server.address().empty());
   ASSERT_EQ(Client({"submit", Scan(500), "--wait", "--server", server.address()}).exit_code, 0);

@@ -15,6 +15,8 @@ template <class... Ts>
 struct Overloaded : Ts... {
   using Ts::operator()...;
 };
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
 
 // An orthonormal pair perpendicular to the unit vector n.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> Frame(const Eigen::Vector3d& n) {

@@ -88,8 +88,7 @@ double PointsPerOccupiedCell(std::span<const Eigen::Vector2d> uv, const CellGrid
   return cells.empty() ? 0.0 : static_cast<double>(uv.size()) / static_cast<double>(cells.size());
 }
 
-OccupiedCells::OccupiedCells(std::span<const Eigen::Vector2d> uv, CellGrid grid)
-    : grid_(std::move(grid)) {
+OccupiedCells::OccupiedCells(std::span<const Eigen::Vector2d> uv, CellGrid grid) : grid_(grid) {
   for (const Eigen::Vector2d& p : uv) cells_.insert(CellGrid::Key(grid_.Cell(p)));
 }
 

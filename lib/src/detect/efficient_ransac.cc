@@ -161,7 +161,7 @@ class Detector {
  public:
   // `sensor`: where the scan was taken from, when known.
   Detector(WorkingSet ws, const DetectOptions& options, size_t min_support,
-           std::optional<Eigen::Vector3d> sensor, RunContext& context)
+           const std::optional<Eigen::Vector3d>& sensor, RunContext& context)
       : ws_(std::move(ws)),
         options_(options),
         min_support_(min_support),
@@ -574,7 +574,7 @@ std::vector<uint32_t> Detector::Unbiased(const Shape& shape,
 // The unbiased support reduced to its largest connected component in the parameter domain
 // (§4.5).
 std::vector<uint32_t> Detector::ConnectedSupport(const Shape& shape) const {
-  const std::vector<uint32_t> support = Unbiased(shape, Support(shape));
+  std::vector<uint32_t> support = Unbiased(shape, Support(shape));
   if (support.empty()) return support;
   std::vector<uint32_t> out;
   for (uint32_t j :

@@ -69,7 +69,7 @@ std::optional<Plane> RefitPlane(const Plane& initial, std::span<const Eigen::Vec
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
   if (eigen.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Vector3d values = eigen.eigenvalues();  // ascending
+  const Eigen::Vector3d& values = eigen.eigenvalues();  // ascending
   // Collinear or coincident support: the normal is free in a plane (or everywhere).
   if (!(values[1] > kMinVarianceRatio * values[2])) return std::nullopt;
   Eigen::Vector3d normal = eigen.eigenvectors().col(0).normalized();

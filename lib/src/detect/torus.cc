@@ -88,7 +88,7 @@ std::optional<Torus> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
   }
   const Eigen::JacobiSVD<Eigen::Matrix<double, 8, 3>> svd(
       a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
+  const Eigen::Vector3d& sv = svd.singularValues();
   if (!(sv[2] > kMinProfileRank * sv[0])) return std::nullopt;
   const Eigen::Vector3d solution = svd.solve(b);
   const Eigen::Vector2d center(solution[0], solution[1]);
@@ -312,7 +312,7 @@ std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
     plucker.row(i) << p[i].cross(n[i]).transpose(), n[i].transpose();
   }
   const Eigen::JacobiSVD<Eigen::Matrix<double, 4, 6>> svd(plucker, Eigen::ComputeFullV);
-  const Eigen::Vector4d sv = svd.singularValues();
+  const Eigen::Vector4d& sv = svd.singularValues();
   if (!(sv[3] > kMinTransversalRank * sv[0])) return std::nullopt;
   const Eigen::Matrix<double, 6, 1> x = svd.matrixV().col(4), y = svd.matrixV().col(5);
   // d · m of λ·X + μ·Y as the quadratic form (λ, μ) Q (λ, μ)ᵀ.
@@ -321,8 +321,8 @@ std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
   q(1, 1) = y.head<3>().dot(y.tail<3>());
   q(0, 1) = q(1, 0) = 0.5 * (x.head<3>().dot(y.tail<3>()) + y.head<3>().dot(x.tail<3>()));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(q);
-  const Eigen::Vector2d lambda = eigen.eigenvalues();  // ascending
-  const Eigen::Matrix2d v = eigen.eigenvectors();
+  const Eigen::Vector2d& lambda = eigen.eigenvalues();  // ascending
+  const Eigen::Matrix2d& v = eigen.eigenvectors();
   std::array<Eigen::Vector2d, 2> roots;
   int root_count = 0;
   if (lambda[0] <= 0.0 && lambda[1] >= 0.0) {

@@ -71,14 +71,12 @@ std::vector<std::string> GuessColumnNames(int columns, std::span<const double> s
   auto append = [&](const std::vector<std::string>& more) {
     names.insert(names.end(), more.begin(), more.end());
   };
-  if (columns == 4) {
+  if (columns == 4 || columns == 7) {
     names.push_back("intensity");
+    if (columns == 7 && LooksLikeColors(columns, sample, 4)) append(kColors);
   } else if (columns == 6 && LooksLikeNormals(columns, sample, 3)) {
     append(kNormals);
   } else if (columns == 6 && LooksLikeColors(columns, sample, 3)) {
-    append(kColors);
-  } else if (columns == 7 && LooksLikeColors(columns, sample, 4)) {
-    names.push_back("intensity");
     append(kColors);
   } else if (columns == 9 && LooksLikeColors(columns, sample, 3) &&
              LooksLikeNormals(columns, sample, 6)) {
@@ -88,8 +86,6 @@ std::vector<std::string> GuessColumnNames(int columns, std::span<const double> s
              LooksLikeColors(columns, sample, 6)) {
     append(kNormals);
     append(kColors);
-  } else if (columns == 7) {
-    names.push_back("intensity");
   }
   // The columns no rule names keep their 1-based position, as error messages count them.
   for (int c = static_cast<int>(names.size()); c < columns; ++c) {

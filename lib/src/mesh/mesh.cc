@@ -216,8 +216,8 @@ void RemoveSpikes(Boundary& b) {
       } else if (p[k] != p[next]) {
         free_edge[prev] = free_edge[prev] && free_edge[k];
       }
-      p.erase(p.begin() + static_cast<long>(k));
-      free_edge.erase(free_edge.begin() + static_cast<long>(k));
+      p.erase(p.begin() + static_cast<std::ptrdiff_t>(k));
+      free_edge.erase(free_edge.begin() + static_cast<std::ptrdiff_t>(k));
       changed = true;
       if (k > 0) --k;  // the previous point may be a tip now
     }
@@ -630,7 +630,7 @@ struct ShapeMesher {
     const int dir = (wu == -w) ? 1 : -1;
     const double offset = q_angle - upper.raw[q].x();
     for (size_t k = 0; k <= nu; ++k) {
-      const size_t i = (q + nu + dir * static_cast<long>(k)) % nu;
+      const size_t i = (q + nu + dir * static_cast<std::ptrdiff_t>(k)) % nu;
       // Unwrapped continuously from Q's copy.
       double a;
       if (k == 0) {

@@ -63,12 +63,12 @@ std::vector<int> UntangledOrder(const std::vector<Vector2d>& polygon, size_t* cr
     // equivalently the arc d … a, whichever is shorter.
     const size_t n = order.size(), inner = j - i, outer = n - inner;
     if (inner <= outer) {
-      std::reverse(order.begin() + static_cast<long>(i + 1),
-                   order.begin() + static_cast<long>(j + 1));
+      std::reverse(order.begin() + static_cast<std::ptrdiff_t>(i + 1),
+                   order.begin() + static_cast<std::ptrdiff_t>(j + 1));
     } else {
       // Rotate so that the arc d … a is contiguous, then reverse it.
-      std::rotate(order.begin(), order.begin() + static_cast<long>(j + 1), order.end());
-      std::reverse(order.begin(), order.begin() + static_cast<long>(outer));
+      std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(j + 1), order.end());
+      std::reverse(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(outer));
     }
   }
   if (crossings) *crossings = moves;

@@ -28,7 +28,7 @@ struct Truth {
 
 // Adds `noise` (a fraction of the bounding-box diagonal) and estimates; the detection holds the
 // given shapes with the generator's labels.
-inline Truth Prepare(LabeledCloud cloud, std::vector<detect::Shape> shapes, double noise,
+inline Truth Prepare(LabeledCloud cloud, const std::vector<detect::Shape>& shapes, double noise,
                      uint64_t seed) {
   Truth t;
   const double diagonal = cloud.cloud.BoundingBox().diagonal().norm();

@@ -117,7 +117,7 @@ Points Queries(const Points& points, size_t count, uint64_t seed) {
 }
 
 void ExpectKnnMatchesBruteForce(const Points& points, const Points& queries,
-                                std::vector<size_t> ks) {
+                                const std::vector<size_t>& ks) {
   const KdTree tree(points);
   std::vector<Neighbor> nn;
   for (size_t k : ks) {
@@ -129,7 +129,7 @@ void ExpectKnnMatchesBruteForce(const Points& points, const Points& queries,
 }
 
 void ExpectRadiusMatchesBruteForce(const Points& points, const Points& queries,
-                                   std::vector<float> radii) {
+                                   const std::vector<float>& radii) {
   const KdTree tree(points);
   std::vector<Neighbor> nn;
   for (float r : radii) {

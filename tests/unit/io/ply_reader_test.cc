@@ -32,7 +32,7 @@ constexpr std::string_view kEncodings[] = {"ascii", "binary_little_endian", "bin
 struct Prop {
   std::string type;
   std::string name;
-  std::string count_type = "";
+  std::string count_type{};  // a default, so that designated initialisers may leave it out
 };
 
 struct Element {
@@ -389,8 +389,8 @@ TEST(PlyReaderTest, AsciiRowWithNulBytesIsDataLoss) {
   const std::string header =
       "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
       "property float z\nend_header\n";
-  for (std::string row : {std::string("1 2 3 4\0 5\n", 11), std::string("1 \0 3\n", 6),
-                          std::string("1 2 3\0\0\n", 8)}) {
+  for (const std::string& row : {std::string("1 2 3 4\0 5\n", 11), std::string("1 \0 3\n", 6),
+                                 std::string("1 2 3\0\0\n", 8)}) {
     absl::StatusOr<ReadResult> r = ParsePly(header + row, {});
     EXPECT_EQ(r.status().code(), absl::StatusCode::kDataLoss) << r.status();
   }

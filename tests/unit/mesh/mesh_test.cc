@@ -16,7 +16,7 @@ namespace {
 
 using boundary_test::Truth;
 
-MeshResult Mesh(const Truth& t, std::optional<cloud::Viewpoint> viewpoint = std::nullopt) {
+MeshResult Mesh(const Truth& t, const std::optional<cloud::Viewpoint>& viewpoint = std::nullopt) {
   RunContext context({.threads = 2});
   absl::StatusOr<boundary::BoundaryCurves> loops = boundary::FindBoundaries(
       t.cloud.cloud, t.estimates, t.detection, boundary::BoundaryOptions{}, context);
@@ -345,8 +345,8 @@ TwoPlanes FloorAndWall(const std::vector<Eigen::Vector3d>& shared) {
   TwoPlanes t;
   t.detection.primitives.push_back({detect::Plane{{0, 0, 1}, 0}, 0, 0.0});
   t.detection.primitives.push_back({detect::Plane{{1, 0, 0}, 0}, 0, 0.0});
-  auto add = [&](int primitive, std::vector<Eigen::Vector3d> free_part,
-                 std::vector<Eigen::Vector3d> run) {
+  auto add = [&](int primitive, const std::vector<Eigen::Vector3d>& free_part,
+                 const std::vector<Eigen::Vector3d>& run) {
     optimize::Curve c{
         .primitive = primitive, .outer = true, .points = {}, .kinds = {}, .adjacent = {}};
     for (const Eigen::Vector3d& p : free_part) {
@@ -521,7 +521,7 @@ TEST(MeshStitchTest, SidesSampledApartAreZippedAlongTheirEdge) {
 
 // Appends points of one kind, on the given neighbours, to a curve.
 void Append(optimize::Curve& c, const std::vector<Eigen::Vector3d>& points,
-            std::vector<int> adjacent) {
+            const std::vector<int>& adjacent) {
   for (const Eigen::Vector3d& p : points) {
     c.points.push_back(p);
     c.kinds.push_back(adjacent.empty() ? optimize::PointKind::kRegular
