@@ -15,6 +15,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIM_ORDER = ["room", "facade", "pipe_rack", "cad_part_0.005", "cad_part_0.01", "cad_part_0.02",
              "cad_part_0.04", "room_2m"]
+CAD_MESH_ORDER = [f"{m}_{n}" for m in ("part", "fandisk", "anchor") for n in (0.005, 0.02)]
 REAL_ORDER = ["room_scan1", "office1", "table_scene_mug_stereo_textured", "building", "urban"]
 PEERS = [("cgal_ransac", "CGAL Efficient RANSAC"), ("cgal_region_growing", "CGAL region growing"),
          ("o3d_segment_plane", "Open3D segment_plane ×N")]
@@ -100,9 +101,9 @@ def detection_table(data):
                   "matched", "recall", "precision", "mean IoU", "normals s", "detect s"], rows)
 
 
-def mesh_table(data):
+def mesh_table(data, names=SIM_ORDER + ["room_scan1"]):
     rows = []
-    for name, r, p in runs(data, SIM_ORDER + ["room_scan1"]):
+    for name, r, p in runs(data, names):
         real = r["kind"] == "real"
         m = p.get("mesh_vs_input", p.get("topology")) if real else p["mesh_metrics"]
         if m is None:
@@ -387,6 +388,12 @@ def main():
     md.append(detection_table(data))
     md.append("\n## Mesh against Open3D Poisson (issue 5)\n\n")
     md.append(mesh_table(data))
+    md.append("\n## CGAL's CAD models, sampled (issue 5)\n\nThree CAD meshes of CGAL's demo data "
+              "(`../shared/data/cgal/`), not made by us: sampled by area with 100k points, each "
+              "moved along its face's normal by Gaussian noise of 0.5 % or 2 % of the diagonal; "
+              "both meshes are scored against the noise-free model. No ground-truth shapes, so "
+              "no detection scores.\n\n")
+    md.append(mesh_table(data, CAD_MESH_ORDER))
     md.append("\n## Boundary curves (issue 4)\n\n")
     md.append(curves_table(data))
     md.append("\n## Time per stage and peak memory (primesh)\n\n")
@@ -398,7 +405,7 @@ def main():
     md.append("\n## Plots and pictures\n\n")
     for m in made:
         md.append(f"![{m}]({rel}/{m})\n\n")
-    for name in SIM_ORDER + REAL_ORDER:
+    for name in SIM_ORDER + CAD_MESH_ORDER + REAL_ORDER:
         r = data.get(name)
         for key in ("primesh", "open3d_poisson"):
             pic = (r or {}).get(key, {}).get("picture")

@@ -38,7 +38,8 @@ def cases(quick):
                 for n in ("0.005", "0.02")]
         scaling = [50_000, 100_000]
         real = ["pcl/room_scan1.pcd"]
-        return sim, scaling, real, 8
+        cad_meshes = [("part", 0.005, 30_000)]
+        return sim, scaling, real, cad_meshes, 8
     sim = [("room", "--scene=room --points=600000", {}),
            ("facade", "--scene=facade --points=200000", {}),
            ("pipe_rack", "--scene=pipe_rack --points=200000", {})]
@@ -51,7 +52,8 @@ def cases(quick):
     scaling = [50_000, 100_000, 200_000, 500_000, 1_000_000]  # + room_2m
     real = ["pcl/room_scan1.pcd", "pcl/office1.pcd", "pcl/table_scene_mug_stereo_textured.pcd",
             "cgal/building.ply", "cgal/urban.las"]
-    return sim, scaling, real, 9
+    cad_meshes = [(m, n, 100_000) for m in ("part", "fandisk", "anchor") for n in (0.005, 0.02)]
+    return sim, scaling, real, cad_meshes, 9
 
 
 def timed(cmd, log, env=None, timeout=900):
@@ -303,6 +305,61 @@ def real_case(path, args, poisson_depth):
     return result
 
 
+def read_off(path):
+    """The vertices and triangles of an OFF mesh (polygons fanned into triangles)."""
+    words = [line.split("#")[0].split() for line in open(path)]
+    words = [w for w in words if w]
+    start = 1 if words[0][0] == "OFF" else 0
+    nv, nf = int(words[start][0]), int(words[start][1])
+    v = np.array([[float(x) for x in w[:3]] for w in words[start + 1:start + 1 + nv]])
+    faces = []
+    for w in words[start + 1 + nv:start + 1 + nv + nf]:
+        k = [int(x) for x in w[1:1 + int(w[0])]]
+        faces += [[k[0], k[i], k[i + 1]] for i in range(1, len(k) - 1)]
+    return v, np.array(faces, dtype=np.int64)
+
+
+def cad_mesh_case(mesh, noise, points, args, poisson_depth):
+    """A CAD model of CGAL's demo data (not one of our scenes, so no ground-truth shapes): sampled
+    by area, each point moved along its face's normal by Gaussian noise of `noise` × the diagonal
+    (as the simulated CAD part); the meshes are scored against the noise-free surface."""
+    name = f"{mesh}_{noise}"
+    work = os.path.join(args.work, name)
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    v, f = read_off(os.path.join(ROOT, "..", "shared", "data", "cgal", f"{mesh}.off"))
+    diag = float(np.linalg.norm(v.max(0) - v.min(0)))
+    rng = np.random.default_rng(1)
+    pts, tri, _ = ev.sample_mesh(v, f, points, rng)
+    a, b, c = (v[f[tri, i]] for i in range(3))
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    pts += n * rng.normal(0.0, noise * diag, points)[:, None]
+    reference, _, _ = ev.sample_mesh(v, f, 400_000, rng)
+    cloud = f"{work}/cloud.ply"
+    with open(cloud, "wb") as out:
+        out.write(f"ply\nformat binary_little_endian 1.0\nelement vertex {points}\n"
+                  "property float x\nproperty float y\nproperty float z\nend_header\n".encode())
+        out.write(pts.astype("<f4").tobytes())
+    result = {"case": name, "kind": "cad_mesh", "mesh": f"cgal/{mesh}.off", "noise": noise,
+              "points": points, "diagonal": diag, "load": os.getloadavg()}
+    ours = run_primesh(args.build, cloud, f"{work}/primesh")
+    result["primesh"] = ours
+    if ours["rc"] != 0:
+        print(f"[{name}] primesh failed: {ours['error'][-300:]}", flush=True)
+        return result
+    mv, mf, ids = primesh_mesh(f"{work}/primesh")
+    ours["mesh_metrics"] = ev.mesh_metrics(mv, mf, reference, diag, TAUS)
+    picture = os.path.join(args.results, f"{name}_primesh.png")
+    ev.render_mesh(picture, mv, mf, ids, f"primesh: {name} ({len(mf)} triangles)")
+    ours["picture"] = os.path.basename(picture)
+    result["open3d_poisson"] = poisson(args, cloud, f"{work}/poisson", poisson_depth, reference,
+                                       diag, name)
+    print(f"[{name}] primesh F@0.5% {ours['mesh_metrics']['f@0.005']:.3f}, Poisson "
+          f"{result['open3d_poisson'].get('mesh_metrics', {}).get('f@0.005', 0):.3f}", flush=True)
+    return result
+
+
 def scaling_case(points, args):
     name = f"scaling_{points}"
     work = os.path.join(args.work, name)
@@ -345,7 +402,7 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     os.makedirs(args.results, exist_ok=True)
     only = set(filter(None, args.only.split(",")))
-    sim, scaling, real, depth = cases(args.quick)
+    sim, scaling, real, cad_meshes, depth = cases(args.quick)
 
     def save(result):
         result["uptime"] = subprocess.check_output(["uptime"]).decode().strip()
@@ -363,6 +420,9 @@ def main():
         name = os.path.splitext(os.path.basename(path))[0]
         if not only or name in only:
             save(real_case(os.path.join(ROOT, "..", "shared", "data", path), args, depth))
+    for mesh, noise, points in cad_meshes:
+        if not only or f"{mesh}_{noise}" in only or "cad_meshes" in only:
+            save(cad_mesh_case(mesh, noise, points, args, depth))
     run_path = os.path.join(args.results, "run.json")
     earlier = ev.load_json(run_path) if only and os.path.exists(run_path) else {}
     with open(run_path, "w") as f:
