@@ -389,8 +389,9 @@ def main():
     md.append("\n## Mesh against Open3D Poisson (issue 5)\n\n")
     md.append(mesh_table(data))
     md.append("\n## CGAL's CAD models, sampled (issue 5)\n\nThree CAD meshes of CGAL's demo data "
-              "(`../shared/data/cgal/`), not made by us: sampled by area with 100k points, each "
-              "moved along its face's normal by Gaussian noise of 0.5 % or 2 % of the diagonal; "
+              "(`../shared/data/cgal/`), not made by us: sampled by area (100k points; 30k with "
+              "--quick), each moved along its face's normal by Gaussian noise of 0.5 % or 2 % of "
+              "the diagonal; "
               "both meshes are scored against the noise-free model. No ground-truth shapes, so "
               "no detection scores.\n\n")
     md.append(mesh_table(data, CAD_MESH_ORDER))
