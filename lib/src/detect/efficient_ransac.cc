@@ -288,13 +288,14 @@ class Detector {
   internal::CellGrid GridFor(const Shape& shape, std::span<const uint32_t> members) const;
   std::vector<Eigen::Vector2d> DomainCoordinates(const Shape& shape,
                                                  std::span<const uint32_t> members) const;
-  bool LooselySupports(const internal::Probe<Shape>& probe, uint32_t i) const;
+  // `distance` gets the point's distance to the shape when it supports it.
+  bool LooselySupports(const internal::Probe<Shape>& probe, uint32_t i, double* distance) const;
   // Whether the final assignment may give point i to the shape whose support occupies `cells`:
-  // it supports it loosely, next to that support's bitmap.
-  // `probe` probes `shape`.
+  // it supports it loosely, next to that support's bitmap; then `distance` is its distance to
+  // the shape. `probe` probes `shape`.
   bool Claims(const Shape& shape, const internal::Probe<Shape>& probe,
-              const internal::OccupiedCells& cells, uint32_t i) const {
-    return LooselySupports(probe, i) && cells.Near(Parameterize(shape, ws_.position[i]));
+              const internal::OccupiedCells& cells, uint32_t i, double* distance) const {
+    return LooselySupports(probe, i, distance) && cells.Near(Parameterize(shape, ws_.position[i]));
   }
   // Whether a shape was added, or points taken out of the search as the scanner's own returns
   // (the candidate may go back re-scored, or fall below ν). `known_best`: the candidate's connected
@@ -613,9 +614,9 @@ bool Detector::ReachesMinSupport(const Shape& shape, std::span<const uint32_t> s
       if (!blocks_.MayReach(probe, b)) continue;  // Claims tests the distance first
       for (uint32_t i = blocks_.begin(b); i < blocks_.end(b); ++i) {
         if (assigned_[i] && label_[i] < 0) continue;  // the scanner's own returns
-        if (!Claims(shape, probe, occupied, i)) continue;
-        claimed[i] = !assigned_[i] || std::abs(probe.SignedDistance(ws_.position[i])) <
-                                          Distance(shapes_[label_[i]], ws_.position[i]);
+        double distance;
+        if (!Claims(shape, probe, occupied, i, &distance)) continue;
+        claimed[i] = !assigned_[i] || distance < Distance(shapes_[label_[i]], ws_.position[i]);
       }
     }
   });
@@ -922,10 +923,10 @@ absl::Status Detector::Run(Detection& out) {
 // The final assignment's looser test: the point's own distance tolerance, but twice the normal
 // deviation (at most 60°), since estimated normals blend across sharp edges within about one
 // sampling radius while the points themselves lie on their face.
-bool Detector::LooselySupports(const internal::Probe<Shape>& probe, uint32_t i) const {
-  double distance;
+bool Detector::LooselySupports(const internal::Probe<Shape>& probe, uint32_t i,
+                               double* distance) const {
   Eigen::Vector3d normal;
-  return probe.Near(ws_.position[i], ws_.tolerance[i], &distance, &normal) &&
+  return probe.Near(ws_.position[i], ws_.tolerance[i], distance, &normal) &&
          std::abs(normal.dot(ws_.normal[i])) >= ws_.loose_normal_cos[i];
 }
 
@@ -1039,10 +1040,10 @@ absl::Status Detector::Finish(Detection& out) {
             int count = 0;
             double best = std::numeric_limits<double>::infinity();
             for (size_t s : reaching) {
-              if (!Claims(shapes_[s], probes[s], occupied[s], i)) continue;
+              double distance;
+              if (!Claims(shapes_[s], probes[s], occupied[s], i, &distance)) continue;
               if (count < internal::kMaxClaims) claims[i][count++] = static_cast<int32_t>(s);
-              const double d =
-                  std::abs(probes[s].SignedDistance(ws_.position[i])) / ws_.tolerance[i];
+              const double d = distance / ws_.tolerance[i];
               if (d < best) {
                 best = d;
                 relabel[i] = static_cast<int32_t>(s);

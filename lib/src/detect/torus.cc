@@ -28,7 +28,7 @@ namespace {
 constexpr double kMinTransversalRank = 1e-6;
 // The in-meridian part of a point's normal must be at least this long: a normal line meets the
 // axis only if it lies in its point's meridian (exactly so for a real transversal).
-constexpr double kMinInAxialParts = 0.5;
+constexpr double kMinInMeridian = 0.5;
 // The profile circle's fit (centre and radius from 4 points and their in-meridian normal lines)
 // is degenerate below this singular-value ratio: collinear profile points with parallel normals
 // (a cylinder's points).
@@ -78,7 +78,7 @@ std::optional<Torus> FitProfile(const std::array<Eigen::Vector3d, 4>& p,
     q[i] = {m[i].rho, m[i].h};
     const Eigen::Vector2d in_meridian(n[i].dot(m[i].radial), n[i].dot(axis));
     const double length = in_meridian.norm();
-    if (!(length >= kMinInAxialParts)) return std::nullopt;
+    if (!(length >= kMinInMeridian)) return std::nullopt;
     dir[i] = in_meridian / length;
     a.row(2 * i) << kKasaWeight * 2.0 * q[i].x(), kKasaWeight * 2.0 * q[i].y(), -kKasaWeight;
     b[2 * i] = kKasaWeight * q[i].squaredNorm();
@@ -292,7 +292,7 @@ Eigen::Vector2d Parameterize(const Torus& s, const Eigen::Vector3d& p) {
 // start, that still reproduces the points and normals within the gate is returned. The normals'
 // signs do not matter. Computed in coordinates centred on the set and scaled to its extent.
 // nullopt: wrong sizes, non-finite input or zero normals, a family of transversals
-// (kMinTransversalRank), no candidate with a determined profile (kMinInAxialParts,
+// (kMinTransversalRank), no candidate with a determined profile (kMinInMeridian,
 // kMinProfileRank) that passes the gate after polishing (kMaxPointDeviation, kMinNormalCosine),
 // or radii that are not positive or beyond kMaxRadiusPerExtent extents.
 std::optional<Torus> FitTorus(std::span<const Eigen::Vector3d> points,
