@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <optional>
 
+#include "Eigen/LU"
 #include "primesh/cloud/kd_tree.h"
 #include "primesh/cloud/tree_pyramid.h"
 #include "primesh/core/parallel.h"
@@ -23,6 +26,75 @@ constexpr size_t kCoarsestStride = 64;
 // Below this angle between two claims' normals at a point, the shapes are nearly tangent there.
 constexpr double kMinCreaseDegrees = 5.0;
 constexpr int kSweeps = 3;
+// A plane's points near a crease lie on one side of it (an edge of the face) unless at least this
+// share of those clear of the crease lie on the other (a floor that a wall stands on). Points
+// within a tolerance of the crease do not count: noise puts the other face's points there.
+constexpr double kTwoSidedShare = 0.2;
+// Fewer labelled neighbours clear of a crease than this leave the face's side unknown.
+constexpr int kMinSideVoters = 4;
+
+// The line where two planes meet: a point on it and its unit direction; nullopt when parallel.
+struct Crease {
+  Eigen::Vector3d point, direction;
+};
+std::optional<Crease> CreaseOf(const Plane& a, const Plane& b) {
+  Eigen::Vector3d direction = a.normal.cross(b.normal);
+  const double sine = direction.norm();
+  if (sine < 1e-9) return std::nullopt;
+  direction /= sine;
+  // The point of the line nearest to the origin: on both planes and on direction · x = 0.
+  Eigen::Matrix3d rows;
+  rows << a.normal.transpose(), b.normal.transpose(), direction.transpose();
+  return Crease{rows.partialPivLu().solve(Eigen::Vector3d(-a.d, -b.d, 0.0)), direction};
+}
+
+// The signed distance of x from the crease within plane a, across it.
+double Across(const Plane& a, const Crease& crease, const Eigen::Vector3d& x) {
+  return a.normal.cross(crease.direction).dot(x - crease.point);
+}
+
+// A contested point among planes only goes to the plane whose face it is nearest to, not the
+// plane: a face ends at its crease with another, and a point that noise moved off one face
+// further than its distance to the edge is nearer the other face's plane, but its foot there lies
+// beyond that face's edge (Crease::Across on the wrong side). Which side of a crease a face lies
+// on is read from its labelled neighbours `hood`. Returns the option, or −1 when a side is
+// unknown.
+int32_t NearestFace(const WorkingSet& points, const std::vector<Shape>& shapes,
+                    const ClaimList& options, uint32_t i, std::span<const cloud::Neighbor> hood,
+                    std::span<const int32_t> labels) {
+  const Eigen::Vector3d& x = points.position[i];
+  const double margin = points.tolerance[i];
+  int32_t best = -1;
+  double best_squared = std::numeric_limits<double>::infinity();
+  for (int32_t a : options) {
+    if (a < 0) continue;
+    const Plane& face = std::get<Plane>(shapes[a]);
+    const double height = face.normal.dot(x) + face.d;
+    double squared = height * height;
+    for (int32_t b : options) {
+      if (b < 0 || b == a) continue;
+      const std::optional<Crease> crease = CreaseOf(face, std::get<Plane>(shapes[b]));
+      if (!crease) continue;
+      int below = 0, above = 0;
+      for (const cloud::Neighbor& n : hood) {
+        if (labels[n.index] != a) continue;
+        const double u = Across(face, *crease, points.position[n.index]);
+        below += u < -margin;
+        above += u > margin;
+      }
+      if (below + above < kMinSideVoters) return -1;
+      if (std::min(below, above) >= kTwoSidedShare * (below + above)) continue;
+      const double u = Across(face, *crease, x);
+      const double beyond = above > below ? std::max(0.0, -u) : std::max(0.0, u);
+      squared += beyond * beyond;
+    }
+    if (squared < best_squared) {
+      best_squared = squared;
+      best = a;
+    }
+  }
+  return best;
+}
 
 }  // namespace
 
@@ -56,6 +128,33 @@ absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& sh
   const cloud::KdTree tree(position);
   const cloud::TreePyramid pyramid(position, tree,
                                    std::max<size_t>(1, points.size() / kCoarsestStride));
+  // Points among planes only go to their nearest face, once, from the nearest-shape labels; the
+  // others, and those whose faces' sides are unknown, to the vote of the sweeps below.
+  std::vector<uint8_t> settled(contested.size(), 0);
+  {
+    std::vector<int32_t> next = labels;
+    PRIMESH_RETURN_IF_ERROR(
+        ParallelFor(context, contested.size(), 256, [&](size_t begin, size_t end, size_t) {
+          std::vector<cloud::Neighbor> hood;
+          for (size_t c = begin; c < end; ++c) {
+            const uint32_t i = contested[c];
+            if (!std::all_of(options[c].begin(), options[c].end(), [&](int32_t o) {
+                  return o < 0 || std::holds_alternative<Plane>(shapes[o]);
+                })) {
+              continue;
+            }
+            const auto radius = static_cast<float>(kVoteRadius * points.radius[i]);
+            if (pyramid.RadiusOnFinestLevel(0, position[i], radius, kMaxVoters, hood) < 0) {
+              continue;
+            }
+            const int32_t face = NearestFace(points, shapes, options[c], i, hood, labels);
+            if (face < 0) continue;
+            next[i] = face;
+            settled[c] = 1;
+          }
+        }));
+    labels = std::move(next);
+  }
   for (int sweep = 0; sweep < kSweeps; ++sweep) {
     std::vector<int32_t> next = labels;
     PRIMESH_RETURN_IF_ERROR(
@@ -63,6 +162,7 @@ absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& sh
           std::vector<cloud::Neighbor> hood;
           std::vector<uint32_t> votes(shapes.size(), 0);
           for (size_t c = begin; c < end; ++c) {
+            if (settled[c]) continue;
             const uint32_t i = contested[c];
             const auto radius = static_cast<float>(kVoteRadius * points.radius[i]);
             if (pyramid.RadiusOnFinestLevel(0, position[i], radius, kMaxVoters, hood) < 0) {

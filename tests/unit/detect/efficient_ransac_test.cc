@@ -261,6 +261,10 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(Case{"sphere", LoneSphere}, 0.005, 0.1),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.005, 0.1),
                       std::make_tuple(Case{"box", Box}, 0.02, 0.0),
+                      // Face IoU 0.79–0.85 over 12 seeds, mean 0.83: near its bound, since
+                      // about 320 outliers fall in a face's band and 220 of its points lie nearer
+                      // a neighbouring face (internal::MakeCoherent).
+                      std::make_tuple(Case{"box", Box}, 0.02, 0.1),
                       std::make_tuple(Case{"sphere", LoneSphere}, 0.02, 0.1),
                       std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.0),
                       std::make_tuple(Case{"cone", LoneCone}, 0.02, 0.0),
@@ -270,19 +274,11 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(Case{"torus", LoneTorus}, 0.02, 0.1)),
     SceneName);
 
-// The issue's cases that detection does not pass yet (issue 3 stays open for them). The mixed
-// part at 2 % noise: its sphere is 3.2 σ in radius (r 0.3 at σ 0.093) and its shapes are replaced
-// by others that fit their blurred union. The box with 10 % outliers reaches IoU 0.76–0.78 per
-// face (measured in session 12): of a face's 4 000 points, 150–580 go to a neighbouring face and
-// about as many come from them, and 300–380 of the uniform outliers fall inside its ±3σ band,
-// where they are indistinguishable from it. A point that noise moved off its face by more than
-// its distance to an edge is nearer to the other face's plane: 4 ℓ ρ σ √(2/π) ≈ 440 points per
-// face, for edge length ℓ and density ρ. For the half moved outwards the foot on the other plane
-// lies beyond that face's edge, but by about σ, finer than the bitmap's cells (2ε, about 6σ
-// here) can tell. Run them with --gtest_also_run_disabled_tests.
+// The issue's cases that detection does not pass yet (issue 3 stays open for them): the mixed
+// part at 2 % noise. Its sphere is 3.2 σ in radius (r 0.3 at σ 0.093) and its shapes are replaced
+// by others that fit their blurred union. Run them with --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(DISABLED_NotYetPassing, DetectSceneTest,
-                         ::testing::Values(std::make_tuple(Case{"box", Box}, 0.02, 0.1),
-                                           std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),
+                         ::testing::Values(std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.0),
                                            std::make_tuple(Case{"mixed", MixedPart}, 0.02, 0.1)),
                          SceneName);
 
