@@ -25,6 +25,9 @@ constexpr size_t kMaxVoters = 96;
 constexpr size_t kCoarsestStride = 64;
 // Below this angle between two claims' normals at a point, the shapes are nearly tangent there.
 constexpr double kMinCreaseDegrees = 5.0;
+// Nearly tangent shapes whose distances from a point differ by less than this share of its
+// tolerance (about σ_k) tie there: the neighbours decide.
+constexpr double kTieBand = 1.0 / 3.0;
 constexpr int kSweeps = 3;
 // A plane's points near a crease lie on one side of it (an edge of the face) unless at least this
 // share of those clear of the crease lie on the other (a floor that a wall stands on). Points
@@ -102,25 +105,36 @@ absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& sh
                           std::span<const ClaimList> claims, std::vector<int32_t>& labels,
                           RunContext& context) {
   const double crease_cos = std::cos(kMinCreaseDegrees * std::numbers::pi / 180.0);
-  // Per contested point, the claims it may go to: its nearest shape and those at a crease with it.
+  // Per contested point, the claims it may go to: its nearest shape, those at a crease with it,
+  // and those nearly tangent to it that lie as near within the noise (`tied`).
   std::vector<uint32_t> contested;
   std::vector<ClaimList> options;
+  std::vector<uint8_t> tied;
   for (uint32_t i = 0; i < points.size(); ++i) {
     if (claims[i][1] < 0 || labels[i] < 0) continue;
     const Eigen::Vector3d& x = points.position[i];
     const Eigen::Vector3d own = NormalAt(shapes[labels[i]], x);
+    const double own_distance = Distance(shapes[labels[i]], x);
+    const double tie_band = kTieBand * points.tolerance[i];
     ClaimList choice;  // the nearest shape first
     choice.fill(-1);
     choice[0] = labels[i];
     int count = 1;
+    bool tie = false;
     for (int32_t c : claims[i]) {
       // The nearest shape may be a claim past the first kMaxClaims: then all of these are others.
       if (c < 0 || c == labels[i] || count == kMaxClaims) continue;
-      if (std::abs(NormalAt(shapes[c], x).dot(own)) < crease_cos) choice[count++] = c;
+      if (std::abs(NormalAt(shapes[c], x).dot(own)) < crease_cos) {
+        choice[count++] = c;
+      } else if (std::abs(Distance(shapes[c], x) - own_distance) < tie_band) {
+        choice[count++] = c;
+        tie = true;
+      }
     }
     if (count == 1) continue;
     contested.push_back(i);
     options.push_back(choice);
+    tied.push_back(tie ? 1 : 0);
   }
   if (contested.empty()) return absl::OkStatus();
   std::vector<Eigen::Vector3f> position(points.size());
@@ -138,7 +152,7 @@ absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& sh
           std::vector<cloud::Neighbor> hood;
           for (size_t c = begin; c < end; ++c) {
             const uint32_t i = contested[c];
-            if (!std::all_of(options[c].begin(), options[c].end(), [&](int32_t o) {
+            if (tied[c] || !std::all_of(options[c].begin(), options[c].end(), [&](int32_t o) {
                   return o < 0 || std::holds_alternative<Plane>(shapes[o]);
                 })) {
               continue;

@@ -31,11 +31,15 @@ using ClaimList = std::array<int32_t, kMaxClaims>;
 // crease: there the point goes, once, to the plane whose face it is nearest to, a face ending at
 // a crease on the side that its labelled neighbours leave empty. On a box of 4 000 points a face
 // at 2 % noise with 10 % outliers, the vote gave 370 points per face to a neighbour, the nearest
-// plane 300 (80 of them moved outwards off their face), the nearest face 220 (4 outwards). Where
-// two shapes are nearly tangent over a wide zone (a ceiling that a scanner's range bias splits into
-// a plane and a flat cone) neither is wrong, and a vote would move whole regions: those points keep
-// their nearest shape. A few Jacobi sweeps (every point from the previous labels), so the
-// result does not depend on the thread count. `labels` indexes `shapes`; −1 = none.
+// plane 300 (80 of them moved outwards off their face), the nearest face 220 (4 outwards).
+// Where two shapes are nearly tangent over a wide zone (a ceiling that a scanner's range bias
+// splits into a plane and a flat cone) neither is wrong, and a vote would move whole regions:
+// those points keep their nearest shape, except where the two distances differ by less than the
+// noise (kTieBand). There the nearest shape alternates from one scan line to the next, and both
+// regions' outlines would take in the whole zone and their meshes overlap: the neighbours decide
+// (on room_scan1 this takes the mesh's self-intersections from 57 to 23). A few Jacobi sweeps
+// (every point from the previous labels), so the result does not depend on the thread count.
+// `labels` indexes `shapes`; −1 = none.
 absl::Status MakeCoherent(const WorkingSet& points, const std::vector<Shape>& shapes,
                           std::span<const ClaimList> claims, std::vector<int32_t>& labels,
                           RunContext& context);

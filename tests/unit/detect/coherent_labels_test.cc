@@ -74,15 +74,29 @@ TEST(MakeCoherentTest, SpeckleAcrossACreaseGoesToTheMajority) {
   }
 }
 
-// Nearly tangent shapes (2° apart) over the whole patch: neither is wrong there, and the
-// assignment stays as it was.
-TEST(MakeCoherentTest, NearlyTangentShapesKeepTheirPoints) {
+// Nearly tangent shapes (2° apart, crossing along the y axis): where their distances differ by
+// more than the noise (a third of the tolerance), neither is wrong and a vote would move whole
+// regions, so the points stay; nearer the crossing the distances tie, and the neighbours decide.
+TEST(MakeCoherentTest, NearlyTangentShapesTieOnlyWithinTheNoise) {
   const Patch p = FloorPatch();
   const std::vector<int32_t> before = Speckled(p.points.size(), 0.2);
   std::vector<int32_t> labels = before;
   RunContext context({.threads = 2});
   ASSERT_TRUE(MakeCoherent(p.points, FloorAndTilted(2), p.claims, labels, context).ok());
-  EXPECT_EQ(labels, before);
+  const double tie_x =
+      kSpacing / 3 / std::sin(2 * M_PI / 180);  // the distances differ by sin 2° · x
+  size_t tied = 0, tilted = 0;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const double x = p.points.position[i].x();
+    if (x > 1.05 * tie_x) {
+      EXPECT_EQ(labels[i], before[i]) << i;
+    } else if (x < 0.9 * tie_x) {
+      ++tied;
+      tilted += labels[i] == 1;
+    }
+  }
+  ASSERT_GT(tied, 500u);
+  EXPECT_LT(tilted, tied / 100);
 }
 
 // Points that one shape alone claims are never relabelled, and the result is the same with one
