@@ -36,11 +36,6 @@ constexpr double kMinApexDistance = 1e-9;
 // more than rounding.
 constexpr double kMinDirectionArea = 1e-12;
 
-// p in the half-plane through the axis and p.
-internal::AxialParts Decompose(const Cone& s, const Eigen::Vector3d& p) {
-  return internal::Decompose(s.apex, s.axis, p);
-}
-
 bool AllFinite(std::span<const Eigen::Vector3d> v) {
   return std::all_of(v.begin(), v.end(), [](const Eigen::Vector3d& x) { return x.allFinite(); });
 }
@@ -69,7 +64,7 @@ struct ConeProblem {
     if (jacobian) jacobian->resize(r->size(), 6);
     for (size_t i = 0; i < points.size(); ++i) {
       const auto row = static_cast<Eigen::Index>(i);
-      const internal::AxialParts q = Decompose(cone, points[i]);
+      const internal::AxialParts q = internal::Decompose(cone.apex, cone.axis, points[i]);
       const double t = q.rho * sin_a + q.h * cos_a;  // position along the generator
       if (t >= 0.0) {
         (*r)[row] = q.rho * cos_a - q.h * sin_a;
@@ -118,7 +113,7 @@ Eigen::Vector3d NormalAt(const Cone& s, const Eigen::Vector3d& p) {
 Eigen::Vector2d Parameterize(const Cone& s, const Eigen::Vector3d& p) {
   Eigen::Vector3d b1, b2;
   internal::PerpendicularBasis(s.axis, &b1, &b2);
-  const internal::AxialParts q = Decompose(s, p);
+  const internal::AxialParts q = internal::Decompose(s.apex, s.axis, p);
   const double sin_a = std::sin(s.half_angle);
   const double along = std::max(0.0, q.rho * sin_a + q.h * std::cos(s.half_angle));
   const double phi = std::atan2(q.radial.dot(b2), q.radial.dot(b1));
