@@ -56,12 +56,11 @@ double Across(const Plane& a, const Crease& crease, const Eigen::Vector3d& x) {
   return a.normal.cross(crease.direction).dot(x - crease.point);
 }
 
-// A contested point among planes only goes to the plane whose face it is nearest to, not the
-// plane: a face ends at its crease with another, and a point that noise moved off one face
-// further than its distance to the edge is nearer the other face's plane, but its foot there lies
-// beyond that face's edge (Crease::Across on the wrong side). Which side of a crease a face lies
-// on is read from its labelled neighbours `hood`. Returns the option, or −1 when a side is
-// unknown.
+// Of a contested point's options, all planes, the one whose face (not plane) it is nearest to: a
+// face ends at its crease with another, and a point that noise moved off one face further than
+// its distance to the edge is nearer the other face's plane, but its foot there lies beyond that
+// face's edge (Across on the wrong side). Which side of a crease a face lies on is read from its
+// labelled neighbours `hood`. Returns the option, or −1 when a side is unknown.
 int32_t NearestFace(const WorkingSet& points, const std::vector<Shape>& shapes,
                     const ClaimList& options, uint32_t i, std::span<const cloud::Neighbor> hood,
                     std::span<const int32_t> labels) {
