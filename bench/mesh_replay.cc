@@ -100,7 +100,9 @@ int Run(int argc, char** argv) {
                     {"removed_faces", m->removed_faces},
                     {"zipped_vertices", m->zipped_vertices},
                     {"split_edges", m->split_edges},
-                    {"non_manifold_removed", m->non_manifold_removed}}
+                    {"non_manifold_removed", m->non_manifold_removed},
+                    {"cut_edges", m->cut_edges},
+                    {"split_vertices", m->split_vertices}}
                    .dump()
             << "\n";
   if (argc == 4) {

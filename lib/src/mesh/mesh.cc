@@ -873,6 +873,9 @@ absl::StatusOr<MeshResult> BuildMesh(const detect::Detection& detection,
   std::sort(free_edges.begin(), free_edges.end());
   internal::CompactVertices(result.mesh, free_edges);
   internal::Orient(result.mesh, face_region, viewpoint);
+  const internal::SeparateStats separated = internal::SeparateFans(result.mesh, free_edges);
+  result.cut_edges = separated.cut_edges;
+  result.split_vertices = separated.split_vertices;
   result.checks = CheckMesh(result.mesh, &free_edges);
   context.ReportProgress("mesh", 1.0);
   return result;

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
+#include <set>
 #include <unordered_map>
 
 #include "Eigen/Geometry"
@@ -541,6 +543,98 @@ size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region)
   if (removed == 0) return 0;
   DropFaces(drop, mesh, face_region);
   return removed;
+}
+
+namespace {
+
+int FindRoot(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+// Per vertex, the fan each of its faces belongs to (an index among that vertex's fans, 0 for the
+// fan holding its lowest face): faces round the vertex are in one fan when they share an edge
+// from it that is not in `cut`.
+std::vector<std::vector<std::pair<int, int>>> Fans(const TriangleMesh& mesh,
+                                                   const std::set<std::array<int32_t, 2>>& cut) {
+  std::vector<std::vector<std::pair<int, int>>> fans(mesh.vertices.size());  // (face, fan)
+  std::vector<std::vector<int>> around(mesh.vertices.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    for (int32_t v : mesh.faces[f]) around[v].push_back(static_cast<int>(f));
+  }
+  for (size_t v = 0; v < around.size(); ++v) {
+    const std::vector<int>& fs = around[v];
+    if (fs.empty()) continue;
+    std::vector<int> parent(fs.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    std::map<int32_t, int> seen;  // other vertex → first local face on the edge to it
+    for (size_t k = 0; k < fs.size(); ++k) {
+      for (int32_t w : mesh.faces[fs[k]]) {
+        const int32_t u = static_cast<int32_t>(v);
+        if (w == u || cut.count({std::min(u, w), std::max(u, w)})) continue;
+        auto [it, inserted] = seen.try_emplace(w, static_cast<int>(k));
+        if (!inserted) parent[FindRoot(parent, static_cast<int>(k))] = FindRoot(parent, it->second);
+      }
+    }
+    std::map<int, int> fan_of_root;  // faces come in ascending order: fan 0 holds the lowest
+    for (size_t k = 0; k < fs.size(); ++k) {
+      const int root = FindRoot(parent, static_cast<int>(k));
+      const int fan =
+          fan_of_root.try_emplace(root, static_cast<int>(fan_of_root.size())).first->second;
+      fans[v].push_back({fs[k], fan});
+    }
+  }
+  return fans;
+}
+
+}  // namespace
+
+SeparateStats SeparateFans(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges) {
+  SeparateStats stats;
+  std::set<std::array<int32_t, 2>> cut;
+  // The one face of each free edge, and where in it the edge starts, to follow the copies.
+  std::vector<std::pair<int, int>> free_face(free_edges.size(), {-1, -1});
+  {
+    const EdgeIndex edges(mesh.faces);
+    for (const auto& [a, b] : edges.SortedEdges()) {
+      const std::vector<EdgeUse>& uses = edges.Uses(a, b);
+      if (uses.size() != 2) continue;
+      auto upward = [&](const EdgeUse& u) {
+        const auto& t = mesh.faces[u.face];
+        return t[u.corner] < t[(u.corner + 1) % 3];
+      };
+      if (upward(uses[0]) == upward(uses[1])) cut.insert({a, b});
+    }
+    for (size_t e = 0; e < free_edges.size(); ++e) {
+      const std::vector<EdgeUse>& uses = edges.Uses(free_edges[e][0], free_edges[e][1]);
+      if (uses.size() == 1) free_face[e] = {uses[0].face, uses[0].corner};
+    }
+  }
+  stats.cut_edges = cut.size();
+  const auto fans = Fans(mesh, cut);
+  for (size_t v = 0; v < fans.size(); ++v) {
+    std::map<int, int32_t> copy_of_fan;
+    for (const auto& [f, fan] : fans[v]) {
+      if (fan == 0) continue;
+      auto [it, inserted] =
+          copy_of_fan.try_emplace(fan, static_cast<int32_t>(mesh.vertices.size()));
+      if (inserted) {
+        mesh.vertices.push_back(mesh.vertices[v]);
+        ++stats.split_vertices;
+      }
+      for (int32_t& w : mesh.faces[f]) {
+        if (w == static_cast<int32_t>(v)) w = it->second;
+      }
+    }
+  }
+  for (size_t e = 0; e < free_edges.size(); ++e) {
+    const auto [f, corner] = free_face[e];
+    if (f < 0) continue;
+    const int32_t a = mesh.faces[f][corner], b = mesh.faces[f][(corner + 1) % 3];
+    free_edges[e] = {std::min(a, b), std::max(a, b)};
+  }
+  std::sort(free_edges.begin(), free_edges.end());
+  return stats;
 }
 
 void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges) {

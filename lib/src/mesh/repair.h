@@ -74,6 +74,22 @@ std::vector<std::array<int32_t, 3>> UnmatchedOpenEdges(
     const TriangleMesh& mesh, const std::vector<int>& face_region,
     const std::vector<std::array<int32_t, 2>>& free_edges, double tolerance);
 
+struct SeparateStats {
+  size_t cut_edges = 0;       // edges whose two faces ran them the same way, cut open
+  size_t split_vertices = 0;  // vertex copies made: one per fan of faces beyond a vertex's first
+};
+
+// Leaves the oriented mesh an oriented manifold where orientation alone could not. Two regions
+// that cross each other (nearly tangent shapes whose outlines both cover the zone between them)
+// leave edges whose two faces run them the same way whichever region is flipped; regions that
+// touch at a point leave a vertex round which the faces form several fans. Each such edge is cut
+// (its two faces stop sharing it), and each vertex gets a copy at the same position for each fan
+// of faces beyond its first, fans parted by cut edges as well. On an edge-manifold mesh that
+// parts every cut edge: round a vertex whose faces close into a disc, an even number of edges
+// run the wrong way, so a cut never ends inside the surface. Cut edges are open afterwards, and
+// are cracks. `free_edges` (sorted (lo, hi) pairs) follows the copies.
+SeparateStats SeparateFans(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges);
+
 // Drops the vertices no face uses (welded or zipped away) and renumbers the faces and
 // `free_edges` (sorted (lo, hi) pairs, kept sorted).
 void CompactVertices(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges);

@@ -204,6 +204,8 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"zipped_vertices", m.zipped_vertices},
         {"split_edges", m.split_edges},
         {"non_manifold_removed", m.non_manifold_removed},
+        {"cut_edges", m.cut_edges},
+        {"split_vertices", m.split_vertices},
         {"warnings", m.warnings},
         {"chordal_tolerance", m.chordal_tolerance},
         {"max_edge", m.max_edge},

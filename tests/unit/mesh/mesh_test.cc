@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "gtest/gtest.h"
 #include "lib/src/mesh/repair.h"
@@ -789,6 +790,77 @@ TEST(MeshStitchTest, EdgeIsSplitNearItsEndWhereTheOtherSideHasAnEdgeThere) {
   EXPECT_TRUE(checks.vertex_manifold);
   EXPECT_EQ(checks.degenerate_faces, 0u);
   EXPECT_EQ(m.faces.size(), 4u);
+}
+
+// Two regions that touch at one vertex (a bow tie): its faces form two fans. The second fan gets
+// its own copy of the vertex, and the free edges through it follow the copy.
+TEST(MeshStitchTest, VertexWithTwoFansGetsACopyPerFan) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0.5, 0}, {1, -0.5, 0}, {-1, 0.5, 0}, {-1, -0.5, 0}};
+  m.faces = {{0, 2, 1}, {0, 3, 4}};
+  m.face_primitive = {0, 1};
+  std::vector<std::array<int32_t, 2>> free_edges = {{0, 1}, {0, 2}, {1, 2}, {0, 3}, {0, 4}, {3, 4}};
+  ASSERT_EQ(CheckMesh(m, &free_edges).non_manifold_vertices, 1u);
+  const internal::SeparateStats s = internal::SeparateFans(m, free_edges);
+  EXPECT_EQ(s.split_vertices, 1u);
+  EXPECT_EQ(s.cut_edges, 0u);
+  const MeshChecks c = CheckMesh(m, &free_edges);
+  EXPECT_TRUE(c.vertex_manifold);
+  EXPECT_EQ(c.crack_edges, 0u) << "the free edges name the copy";
+  ASSERT_EQ(m.vertices.size(), 6u);
+  EXPECT_EQ(m.vertices[5], m.vertices[0]) << "the copy stays where the vertex is";
+}
+
+// Two regions on either side of an edge that both run it the same way (as where two crossing
+// regions share a curve that no flip of either can orient): the edge is cut, each end gets a copy
+// for its second fan, and the mesh is consistently oriented, with the cut edge open (a crack).
+TEST(MeshStitchTest, EdgeBothFacesRunTheSameWayIsCut) {
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0.5, 1, 0}, {0.5, -1, 0}};
+  m.faces = {{0, 1, 2}, {0, 1, 3}};
+  m.face_primitive = {0, 1};
+  std::vector<std::array<int32_t, 2>> free_edges = {{0, 2}, {0, 3}, {1, 2}, {1, 3}};
+  ASSERT_EQ(CheckMesh(m, &free_edges).inconsistent_edges, 1u);
+  const internal::SeparateStats s = internal::SeparateFans(m, free_edges);
+  EXPECT_EQ(s.cut_edges, 1u);
+  EXPECT_EQ(s.split_vertices, 2u);
+  const MeshChecks c = CheckMesh(m, &free_edges);
+  EXPECT_TRUE(c.consistently_oriented);
+  EXPECT_TRUE(c.vertex_manifold);
+  EXPECT_EQ(c.crack_edges, 2u) << "the cut edge, once per side";
+  EXPECT_EQ(c.boundary_edges, 6u);
+}
+
+// A disc of eight faces round a vertex, two neighbouring faces of it the other way round: the
+// two spokes on either side of the pair are cut, the centre gets a copy for the pair, and every
+// other edge stays shared.
+TEST(MeshStitchTest, WrongWayPatchInsideADiscIsCutOffAtBothItsSpokes) {
+  TriangleMesh m;
+  m.vertices.push_back({0, 0, 0});
+  for (int k = 0; k < 8; ++k) {
+    const double a = k * std::numbers::pi / 4;
+    m.vertices.push_back({std::cos(a), std::sin(a), 0});
+  }
+  for (int k = 0; k < 8; ++k) {
+    std::array<int32_t, 3> f = {0, 1 + k, 1 + (k + 1) % 8};
+    if (k == 2 || k == 3) std::swap(f[1], f[2]);
+    m.faces.push_back(f);
+    m.face_primitive.push_back(k < 2 || k > 3 ? 0 : 1);
+  }
+  std::vector<std::array<int32_t, 2>> free_edges;
+  for (int k = 0; k < 8; ++k) {
+    free_edges.push_back({std::min(1 + k, 1 + (k + 1) % 8), std::max(1 + k, 1 + (k + 1) % 8)});
+  }
+  std::sort(free_edges.begin(), free_edges.end());
+  ASSERT_EQ(CheckMesh(m, &free_edges).inconsistent_edges, 2u);
+  const internal::SeparateStats s = internal::SeparateFans(m, free_edges);
+  EXPECT_EQ(s.cut_edges, 2u);
+  EXPECT_EQ(s.split_vertices, 3u) << "the centre once, each cut spoke's rim end once";
+  const MeshChecks c = CheckMesh(m, &free_edges);
+  EXPECT_TRUE(c.consistently_oriented);
+  EXPECT_TRUE(c.vertex_manifold);
+  EXPECT_EQ(c.crack_edges, 4u);
+  EXPECT_EQ(m.faces.size(), 8u);
 }
 
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {

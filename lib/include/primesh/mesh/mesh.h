@@ -106,6 +106,11 @@ struct MeshResult {
   // Faces removed to leave no edge with three or more (where a region abuts another mid-face,
   // overshoots their shared curve or crosses it); their edges stay open and count as cracks.
   size_t non_manifold_removed = 0;
+  // Where regions cross or touch at a point, so that no flip of either orients both (see
+  // MeshChecks): edges whose two faces ran them the same way, cut open (they count as cracks),
+  // and vertex copies made so that the faces round every vertex form one fan.
+  size_t cut_edges = 0;
+  size_t split_vertices = 0;
   double chordal_tolerance = 0;  // δ used, input units
   double max_edge = 0;           // longest edge allowed on a flat region, input units
 };
