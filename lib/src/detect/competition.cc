@@ -126,6 +126,21 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
   return std::nullopt;
 }
 
+std::optional<Shape> CylinderRoundAxis(const Torus& torus, std::span<const uint32_t> support,
+                                       const WorkingSet& points) {
+  if (support.empty()) return std::nullopt;
+  std::vector<Eigen::Vector3d> p, n;
+  double radius = 0.0;
+  for (uint32_t i : support) {
+    p.push_back(points.position[i]);
+    n.push_back(points.normal[i]);
+    const Eigen::Vector3d d = points.position[i] - torus.center;
+    radius += (d - d.dot(torus.axis) * torus.axis).norm();
+  }
+  return Refit(Cylinder{torus.center, torus.axis, radius / static_cast<double>(support.size())}, p,
+               n);
+}
+
 std::vector<Plane> ExplainingPlanes(const Shape& shape, std::span<const uint32_t> support,
                                     const WorkingSet& points, const PlanesTest& test,
                                     uint64_t seed) {

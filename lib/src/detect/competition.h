@@ -26,6 +26,14 @@ std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> 
                                   const WorkingSet& points, double ratio,
                                   const bool (&enabled)[kShapeTypeCount]);
 
+// The cylinder round the torus's axis at the mean radius of the working-set points `support`,
+// refitted on them, or nullopt. At 1 % noise a hole's wall makes a torus whose barrel also holds
+// the rims of the faces round the hole; once the rims are left to those faces, what remains hugs
+// a straight wall round the axis, whose cone (the torus's usual way down to a cylinder) has an
+// apex too far off to fit.
+std::optional<Shape> CylinderRoundAxis(const Torus& torus, std::span<const uint32_t> support,
+                                       const WorkingSet& points);
+
 // The bounds of ExplainingPlanes; their values, and why, are in efficient_ransac.cc.
 struct PlanesTest {
   int max_planes;

@@ -12,6 +12,7 @@
 #include <utility>
 #include <variant>
 
+#include "Eigen/Eigenvalues"
 #include "bitmap.h"
 #include "coherent_labels.h"
 #include "competition.h"
@@ -103,6 +104,16 @@ constexpr size_t kComplexRefitPoints = 1024;
 constexpr size_t kLocalRefitPoints = 256;
 constexpr size_t kMinLocalRefitPoints = 16;
 constexpr uint32_t kComplexScorePoints = 16'384;
+// Detector::BossUnderSphere's bounds: the cylinder is refitted kBossSteps times on the points
+// whose normals follow it better, which must be kBossShare of the sphere's support (the CAD
+// part's boss at 1 %: 0.49–0.54 over four seeds), their squared distances within kBossFitMargin of
+// the sphere's (0.96–1.03 there) and their normals kBossNormalGain times closer (17–20 there; over
+// a real sphere those points are the band where a cylinder touches it, whose normals follow the
+// cylinder about as well as the sphere).
+constexpr int kBossSteps = 3;
+constexpr double kBossShare = 0.4;
+constexpr double kBossNormalGain = 4.0;
+constexpr double kBossFitMargin = 1.1;
 // The band, in units of a point's tolerance, within which a larger shape explains a smaller
 // one's points (Detector::Finish).
 constexpr double kRedundantBand = 2.0;
@@ -331,6 +342,15 @@ class Detector {
   // than the part's. Fitted on the part's own points, the true shape shows itself.
   std::optional<std::pair<Shape, std::vector<uint32_t>>> ComplexContender(
       const Shape& shape, std::span<const uint32_t> support) const;
+  // The cylinder of a boss whose end the sphere covers, with its connected support, or nullopt.
+  // At high noise a sphere laid over a boss, its chamfer and its top (the CAD part at 1 %: r 26.9
+  // round a boss of r 25) outscores the boss's cylinder, whose points it holds with normals tilted
+  // by up to 30°. The cylinder's axis is the direction the support's normals turn least in; it is
+  // refitted on the support points whose normals it follows better than the sphere's, and taken
+  // when those are at least kBossShare of the support, it fits them about as closely as the
+  // sphere, and their normals kBossNormalGain times closer.
+  std::optional<std::pair<Shape, std::vector<uint32_t>>> BossUnderSphere(
+      const Sphere& sphere, std::span<const uint32_t> support) const;
   // The bounding box of the working-set points `members`, grown by twice their largest sampling
   // radius: boxes of supports that touch intersect.
   Eigen::AlignedBox3d BoxOf(std::span<const uint32_t> members) const {
@@ -657,6 +677,13 @@ absl::StatusOr<bool> Detector::Extract(size_t best, bool known_best) {
       ++replaced_by_complex_;
     }
   }
+  if (const Sphere* sphere = std::get_if<Sphere>(&shape);
+      sphere && enabled_[static_cast<int>(ShapeType::kCylinder)]) {
+    if (auto boss = BossUnderSphere(*sphere, support)) {
+      std::tie(shape, support) = *std::move(boss);
+      ++replaced_by_complex_;
+    }
+  }
   // A near-flat sphere or cylinder that is really a plane scores like the plane: the simpler
   // shape takes over when its own connected support is about as large. Its own, not its share of
   // the detected shape's: at high noise the curved shape also takes in the blurred edge points
@@ -845,6 +872,56 @@ std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::ComplexContende
   return std::make_pair(contender, std::move(contender_support));
 }
 
+std::optional<std::pair<Shape, std::vector<uint32_t>>> Detector::BossUnderSphere(
+    const Sphere& sphere, std::span<const uint32_t> support) const {
+  if (support.size() < kComplexMinSupport) return std::nullopt;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (uint32_t i : support) scatter += ws_.normal[i] * ws_.normal[i].transpose();
+  const Eigen::Vector3d axis =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
+  double radius = 0.0;
+  for (uint32_t i : support) {
+    const Eigen::Vector3d d = ws_.position[i] - sphere.center;
+    radius += (d - d.dot(axis) * axis).norm();
+  }
+  Shape boss = Cylinder{sphere.center, axis, radius / static_cast<double>(support.size())};
+  std::vector<uint32_t> own;  // the support points whose normals follow the cylinder better
+  for (int step = 0; step < kBossSteps; ++step) {
+    const internal::Probe<Shape> probe(boss);
+    own.clear();
+    for (uint32_t i : support) {
+      const Eigen::Vector3d& x = ws_.position[i];
+      if (ws_.Supports(probe, i) && std::abs(ws_.normal[i].dot(probe.NormalAt(x))) >
+                                        std::abs(ws_.normal[i].dot(NormalAt(sphere, x)))) {
+        own.push_back(i);
+      }
+    }
+    if (own.size() < kComplexMinSupport) return std::nullopt;
+    if (std::optional<Shape> refit = RefitOn(boss, own)) boss = *refit;
+  }
+  if (own.size() < min_support_ ||
+      static_cast<double>(own.size()) < kBossShare * static_cast<double>(support.size())) {
+    return std::nullopt;
+  }
+  double squared = 0.0, sphere_squared = 0.0, sine = 0.0, sphere_sine = 0.0;
+  for (uint32_t i : own) {
+    const Eigen::Vector3d& x = ws_.position[i];
+    const double d = Distance(boss, x), ds = Distance(sphere, x);
+    const double c = ws_.normal[i].dot(NormalAt(boss, x)),
+                 cs = ws_.normal[i].dot(NormalAt(sphere, x));
+    squared += d * d;
+    sphere_squared += ds * ds;
+    sine += 1.0 - c * c;
+    sphere_sine += 1.0 - cs * cs;
+  }
+  if (squared > kBossFitMargin * sphere_squared || sphere_sine < kBossNormalGain * sine) {
+    return std::nullopt;
+  }
+  std::vector<uint32_t> boss_support = ConnectedSupport(boss);
+  RefitOnConnectedSupport(boss, boss_support);
+  return std::make_pair(boss, std::move(boss_support));
+}
+
 std::optional<size_t> Detector::BestExact() const {
   std::optional<size_t> best;
   for (size_t c = 0; c < candidates_.size(); ++c) {
@@ -987,6 +1064,18 @@ absl::Status Detector::Finish(Detection& out) {
         for (std::optional<Shape> next = simpler_than(shapes_[s], own); next;
              next = simpler_than(*next, own)) {
           simpler = next;
+        }
+        const Torus* torus = std::get_if<Torus>(&shapes_[s]);
+        if (!simpler && torus && enabled_[static_cast<int>(ShapeType::kCylinder)]) {
+          if (std::optional<Shape> wall = internal::CylinderRoundAxis(*torus, own, ws_)) {
+            const internal::Probe<Shape> probe(*wall);
+            size_t supported = 0;
+            for (uint32_t i : own) supported += ws_.Supports(probe, i);
+            if (static_cast<double>(supported) >=
+                options_.simpler_shape_support_ratio * static_cast<double>(own.size())) {
+              simpler = wall;
+            }
+          }
         }
       }
     }

@@ -399,22 +399,53 @@ TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
 
 // The benchmark's machined part at 1 % noise: each hole's wall made a torus (R 33, r 20) whose
 // barrel also held the rims of the plate's faces round the hole. Those faces explain the rims;
-// what no other shape explains is the wall, which a cylinder holds.
+// what no other shape explains is the wall, which a cylinder holds: reached from the torus through
+// a cone of a fraction of a degree (seed 1), or, where that cone's apex is too far off to fit
+// (seed 3, both holes), as the cylinder round the torus's axis. (Seed 4 still keeps one torus:
+// when the shapes are simplified it holds 1 655 points, 558 of them its own, below ν; the final
+// assignment gives it the rest of the wall afterwards.)
 TEST(DetectTest, TheCadPartsHolesAreCylindersAtOnePercentNoise) {
-  const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, 1);
   const double kSigma = 0.01 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
-  const Scene scene =
-      WithShapes(part, [](const std::string& n) { return n.rfind("hole_", 0) == 0; });
-  ASSERT_EQ(scene.shapes.size(), 2u);
-  const Outcome out = DetectScene(scene);
-  SCOPED_TRACE("detected:" + Describe(out.detection));
-  for (size_t t = 0; t < scene.shapes.size(); ++t) {
-    SCOPED_TRACE(::testing::Message() << "hole " << t);
-    ASSERT_GE(out.match[t], 0);
-    EXPECT_GE(out.iou[t], 0.5);
-    const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[t]].shape);
+  for (uint64_t seed : {1, 3}) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, seed);
+    const Scene scene =
+        WithShapes(part, [](const std::string& n) { return n.rfind("hole_", 0) == 0; });
+    ASSERT_EQ(scene.shapes.size(), 2u);
+    const Outcome out = DetectScene(scene);
+    SCOPED_TRACE("detected:" + Describe(out.detection));
+    for (size_t t = 0; t < scene.shapes.size(); ++t) {
+      SCOPED_TRACE(::testing::Message() << "hole " << t);
+      ASSERT_GE(out.match[t], 0);
+      EXPECT_GE(out.iou[t], 0.5);
+      const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[t]].shape);
+      ASSERT_NE(cylinder, nullptr);
+      EXPECT_NEAR(cylinder->radius, 15.0, 0.5 * kSigma);
+      EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
+    }
+  }
+}
+
+// The machined part at 1 % noise (σ 2 mm): one sphere (r 26.9) took the boss (a cylinder of r 25,
+// 30 high), its chamfer and its top, and outscored the boss's cylinder. On the boss its normals
+// tilt by up to 30°, 17 times further on average than the cylinder's: the cylinder along the
+// direction the sphere's normals turn least in, refitted on the points whose normals follow it,
+// holds the boss. (The chamfer, 14 mm across, stays the sphere's: its estimated normals follow
+// the sphere better than its own cone.)
+TEST(DetectTest, TheCadPartsBossIsACylinderAtOnePercentNoise) {
+  const double kSigma = 0.01 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
+  for (uint64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, seed);
+    const Scene scene = WithOneShape(part, "boss");
+    ASSERT_EQ(scene.shapes.size(), 1u);
+    const Outcome out = DetectScene(scene);
+    SCOPED_TRACE("detected:" + Describe(out.detection));
+    ASSERT_GE(out.match[0], 0);
+    EXPECT_GE(out.iou[0], 0.5);
+    const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[0]].shape);
     ASSERT_NE(cylinder, nullptr);
-    EXPECT_NEAR(cylinder->radius, 15.0, 0.5 * kSigma);
+    EXPECT_NEAR(cylinder->radius, 25.0, 0.5 * kSigma);
     EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
   }
 }

@@ -97,10 +97,12 @@ struct Detection {
   size_t rejected_as_planes = 0;      // curved shapes that a few planes explained (blurred edges)
   size_t rejected_as_sparse = 0;      // supports too sparse for a surface (scattered outliers)
   size_t rejected_in_near_field = 0;  // shapes in the scanner's near field (its own returns)
-  size_t replaced_by_complex = 0;     // shapes a more complex one fitted in their support outgrew
-  size_t redundant_removed = 0;       // shapes whose points larger shapes explained
-  size_t reassigned_points = 0;       // points whose label changed in the final reassignment
-  size_t claimed_outliers = 0;        // estimation outliers claimed by ClaimOutliers
+  // Shapes a more complex one fitted in their support outgrew, or (a sphere over a boss) whose
+  // points' normals a cylinder inside it follows far better.
+  size_t replaced_by_complex = 0;
+  size_t redundant_removed = 0;  // shapes whose points larger shapes explained
+  size_t reassigned_points = 0;  // points whose label changed in the final reassignment
+  size_t claimed_outliers = 0;   // estimation outliers claimed by ClaimOutliers
 };
 
 // kInvalidArgument for bad options or estimates not of the cloud's size; kCancelled /
