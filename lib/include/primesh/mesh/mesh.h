@@ -9,8 +9,11 @@
 // resampled once for both, so shared edges end with shared vertices; the pieces are welded by
 // exact position, open edges of neighbouring regions that nearly meet are zipped (vertices
 // welded, edges split at the other side's vertices), and oriented consistently (outward where the
-// scene is closed, towards the sensor otherwise). The result is checked (manifold, degenerate and
-// self-intersecting triangles, cracks, orientation, watertightness) every time.
+// scene is closed, towards the sensor otherwise); where crossing regions leave edges no flip
+// orients, or regions touch at a vertex, the mesh is cut open there and the vertex copied once
+// per fan of faces, so that it is always orientable and vertex-manifold. The result is checked
+// (manifold, degenerate and self-intersecting triangles, cracks, orientation, watertightness)
+// every time.
 //
 //   PRIMESH_ASSIGN_OR_RETURN(mesh::MeshResult m,
 //                            mesh::BuildMesh(detection, curves, mesh::MeshOptions{},
