@@ -34,7 +34,84 @@ bool SegmentHitsTriangle(const Vector3d& p, const Vector3d& q, const Vector3d& a
   return t > kMargin && t < 1 - kMargin;
 }
 
+// Whether the open 2D segments pq and ab cross at a point inside both (relative margin).
+bool SegmentsCross(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                   const Eigen::Vector2d& b) {
+  constexpr double kMargin = 1e-7;
+  const Eigen::Vector2d d = q - p, e = b - a, s = a - p;
+  const double den = d.x() * e.y() - d.y() * e.x();
+  if (std::abs(den) < 1e-14 * d.norm() * e.norm()) return false;  // parallel
+  const double t = (s.x() * e.y() - s.y() * e.x()) / den;
+  const double u = (s.x() * d.y() - s.y() * d.x()) / den;
+  return t > kMargin && t < 1 - kMargin && u > kMargin && u < 1 - kMargin;
+}
+
+// Whether x lies inside triangle abc, off its edges by a relative margin.
+bool StrictlyInside(const Eigen::Vector2d& x, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& c) {
+  constexpr double kMargin = 1e-7;
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return u.x() * v.y() - u.y() * v.x();
+  };
+  const double area = cross(b - a, c - a);
+  if (std::abs(area) < 1e-300) return false;
+  const double l0 = cross(b - x, c - x) / area, l1 = cross(c - x, a - x) / area;
+  return l0 > kMargin && l1 > kMargin && 1 - l0 - l1 > kMargin;
+}
+
+// Two triangles in one plane (the regions of one shape are meshed in one chart, so theirs are,
+// to rounding) intersect where their interiors overlap: an edge of one crosses an edge of the
+// other, or one holds the other's centroid (one inside the other, or both the same). The 3D test
+// below sees none of this: every segment it tries lies in the other triangle's plane.
+bool CoplanarTrianglesOverlap(const TriangleMesh& m, size_t f, size_t g) {
+  const auto& F = m.faces[f];
+  const auto& G = m.faces[g];
+  const Vector3d n =
+      (m.vertices[F[1]] - m.vertices[F[0]]).cross(m.vertices[F[2]] - m.vertices[F[0]]);
+  int axis;
+  n.cwiseAbs().maxCoeff(&axis);  // drop the coordinate the plane is steepest in
+  auto flat = [&](int32_t v) {
+    const Vector3d& x = m.vertices[v];
+    return Eigen::Vector2d(x[(axis + 1) % 3], x[(axis + 2) % 3]);
+  };
+  const Eigen::Vector2d a[3] = {flat(F[0]), flat(F[1]), flat(F[2])};
+  const Eigen::Vector2d b[3] = {flat(G[0]), flat(G[1]), flat(G[2])};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (SegmentsCross(a[i], a[(i + 1) % 3], b[j], b[(j + 1) % 3])) return true;
+    }
+  }
+  return StrictlyInside((a[0] + a[1] + a[2]) / 3.0, b[0], b[1], b[2]) ||
+         StrictlyInside((b[0] + b[1] + b[2]) / 3.0, a[0], a[1], a[2]);
+}
+
+// Whether the two triangles lie in one plane, to a relative tolerance.
+bool Coplanar(const TriangleMesh& m, size_t f, size_t g) {
+  constexpr double kTolerance = 1e-9;
+  const auto& F = m.faces[f];
+  const auto& G = m.faces[g];
+  const Vector3d nf =
+      (m.vertices[F[1]] - m.vertices[F[0]]).cross(m.vertices[F[2]] - m.vertices[F[0]]);
+  const Vector3d ng =
+      (m.vertices[G[1]] - m.vertices[G[0]]).cross(m.vertices[G[2]] - m.vertices[G[0]]);
+  const double nf_norm = nf.norm(), ng_norm = ng.norm();
+  if (nf_norm == 0.0 || ng_norm == 0.0) return false;
+  if (nf.cross(ng).norm() > kTolerance * nf_norm * ng_norm) return false;
+  double reach = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    reach = std::max({reach, (m.vertices[F[i]] - m.vertices[F[(i + 1) % 3]]).norm(),
+                      (m.vertices[G[i]] - m.vertices[F[0]]).norm()});
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(nf.dot(m.vertices[G[i]] - m.vertices[F[0]])) > kTolerance * nf_norm * reach) {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool TrianglesIntersect(const TriangleMesh& m, size_t f, size_t g) {
+  if (Coplanar(m, f, g)) return CoplanarTrianglesOverlap(m, f, g);
   const auto& F = m.faces[f];
   const auto& G = m.faces[g];
   for (int i = 0; i < 3; ++i) {
@@ -155,9 +232,11 @@ MeshChecks CheckMesh(const TriangleMesh& mesh,
           if (!boxes[f].intersects(boxes[g])) continue;
           // Test each pair once: in the cell of the overlap's lower corner.
           if (hash(key(boxes[f].intersection(boxes[g]).min())) != h) continue;
+          // Triangles that share a vertex, or a position (the copies of a vertex split per fan),
+          // meet there and are not tested.
           bool adjacent = false;
           for (int32_t a : mesh.faces[f])
-            for (int32_t b : mesh.faces[g]) adjacent |= a == b;
+            for (int32_t b : mesh.faces[g]) adjacent |= mesh.vertices[a] == mesh.vertices[b];
           if (adjacent) continue;
           if (++tests > max_pair_tests) {
             c.self_intersection_checked = false;

@@ -863,6 +863,31 @@ TEST(MeshStitchTest, WrongWayPatchInsideADiscIsCutOffAtBothItsSpokes) {
   EXPECT_EQ(m.faces.size(), 8u);
 }
 
+// Two regions of one plane are meshed in one chart, so their triangles lie in one plane to
+// rounding, where a test of each edge against the other triangle sees nothing: overlapping ones
+// count, and so do crossing ones; triangles that meet at copies of one vertex (split per fan) or
+// along an edge between such copies do not.
+TEST(MeshTest, ChecksCountOverlapsInOnePlaneAndNotTrianglesMeetingAtCopies) {
+  TriangleMesh overlap;
+  overlap.vertices = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0.5, 0.5, 0}, {3, 0.5, 0}, {0.5, 3, 0}};
+  overlap.faces = {{0, 1, 2}, {3, 4, 5}};
+  overlap.face_primitive = {0, 0};
+  EXPECT_EQ(CheckMesh(overlap).self_intersections, 1u);
+  TriangleMesh inside = overlap;
+  inside.vertices[4] = {1, 0.5, 0};
+  inside.vertices[5] = {0.5, 1, 0};
+  EXPECT_EQ(CheckMesh(inside).self_intersections, 1u) << "one within the other";
+  TriangleMesh apart = overlap;
+  for (int v : {3, 4, 5}) apart.vertices[v].x() += 5;
+  EXPECT_EQ(CheckMesh(apart).self_intersections, 0u);
+  // Side by side across the edge (1, 0, 0)–(0, 1, 0), whose ends are copies.
+  TriangleMesh copies;
+  copies.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  copies.faces = {{0, 1, 2}, {3, 5, 4}};
+  copies.face_primitive = {0, 1};
+  EXPECT_EQ(CheckMesh(copies).self_intersections, 0u);
+}
+
 TEST(MeshTest, RejectsBadOptionsAndForeignCurves) {
   MeshOptions bad;
   bad.min_angle_degrees = 40;

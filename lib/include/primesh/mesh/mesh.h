@@ -84,9 +84,11 @@ struct MeshChecks {
   size_t non_manifold_edges = 0;     // edges with three or more faces
   size_t non_manifold_vertices = 0;  // vertices whose faces form more than one fan
   size_t degenerate_faces = 0;       // repeated vertex, or area below 1e-12 × diagonal²
-  size_t self_intersections = 0;     // pairs of non-adjacent triangles that intersect
-  size_t inconsistent_edges = 0;     // edges whose two faces run them the same way
-  size_t crack_edges = 0;  // boundary edges of a shape that end on a curve with a neighbour
+  // Pairs of triangles that share no vertex position and intersect: cross, or overlap in one
+  // plane.
+  size_t self_intersections = 0;
+  size_t inconsistent_edges = 0;  // edges whose two faces run them the same way
+  size_t crack_edges = 0;         // boundary edges of a shape that end on a curve with a neighbour
   size_t components = 0;
   bool edge_manifold = false;
   bool vertex_manifold = false;
