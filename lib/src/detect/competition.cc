@@ -112,16 +112,20 @@ std::vector<Shape> SimplerContenders(const Shape& shape, std::span<const uint32_
   return contenders;
 }
 
+bool SupportsShare(const Shape& shape, std::span<const uint32_t> support, const WorkingSet& points,
+                   double ratio) {
+  const Probe<Shape> probe(shape);
+  size_t supported = 0;
+  for (uint32_t i : support) supported += points.Supports(probe, i);
+  return static_cast<double>(supported) >= ratio * static_cast<double>(support.size());
+}
+
 std::optional<Shape> SimplerShape(const Shape& shape, std::span<const uint32_t> support,
                                   const WorkingSet& points, double ratio,
                                   const bool (&enabled)[kShapeTypeCount]) {
   for (const Shape& contender : SimplerContenders(shape, support, points, enabled)) {
-    const Probe<Shape> probe(contender);
-    size_t supported = 0;
-    for (uint32_t i : support) supported += points.Supports(probe, i);
-    if (static_cast<double>(supported) >= ratio * static_cast<double>(support.size())) {
-      return contender;  // the contenders come simplest first
-    }
+    // The contenders come simplest first.
+    if (SupportsShare(contender, support, points, ratio)) return contender;
   }
   return std::nullopt;
 }

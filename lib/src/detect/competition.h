@@ -19,6 +19,10 @@ std::vector<Shape> SimplerContenders(const Shape& shape, std::span<const uint32_
                                      const WorkingSet& points,
                                      const bool (&enabled)[kShapeTypeCount]);
 
+// Whether the working-set points `support` support `shape` in at least `ratio` × their number.
+bool SupportsShare(const Shape& shape, std::span<const uint32_t> support, const WorkingSet& points,
+                   double ratio);
+
 // The simplest enabled shape of lower degrees of freedom than `shape` that the working-set points
 // `support` support in at least `ratio` × their number, or nullopt. `enabled[t]` tells whether
 // ShapeType t may be used.

@@ -1067,14 +1067,10 @@ absl::Status Detector::Finish(Detection& out) {
         }
         const Torus* torus = std::get_if<Torus>(&shapes_[s]);
         if (!simpler && torus && enabled_[static_cast<int>(ShapeType::kCylinder)]) {
-          if (std::optional<Shape> wall = internal::CylinderRoundAxis(*torus, own, ws_)) {
-            const internal::Probe<Shape> probe(*wall);
-            size_t supported = 0;
-            for (uint32_t i : own) supported += ws_.Supports(probe, i);
-            if (static_cast<double>(supported) >=
-                options_.simpler_shape_support_ratio * static_cast<double>(own.size())) {
-              simpler = wall;
-            }
+          std::optional<Shape> wall = internal::CylinderRoundAxis(*torus, own, ws_);
+          if (wall &&
+              internal::SupportsShare(*wall, own, ws_, options_.simpler_shape_support_ratio)) {
+            simpler = wall;
           }
         }
       }

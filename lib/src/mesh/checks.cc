@@ -63,11 +63,10 @@ bool StrictlyInside(const Eigen::Vector2d& x, const Eigen::Vector2d& a, const Ei
 // to rounding) intersect where their interiors overlap: an edge of one crosses an edge of the
 // other, or one holds the other's centroid (one inside the other, or both the same). The 3D test
 // below sees none of this: every segment it tries lies in the other triangle's plane.
-bool CoplanarTrianglesOverlap(const TriangleMesh& m, size_t f, size_t g) {
+// `n` is the normal of f (not normalised).
+bool CoplanarTrianglesOverlap(const TriangleMesh& m, size_t f, size_t g, const Vector3d& n) {
   const auto& F = m.faces[f];
   const auto& G = m.faces[g];
-  const Vector3d n =
-      (m.vertices[F[1]] - m.vertices[F[0]]).cross(m.vertices[F[2]] - m.vertices[F[0]]);
   int axis;
   n.cwiseAbs().maxCoeff(&axis);  // drop the coordinate the plane is steepest in
   auto flat = [&](int32_t v) {
@@ -85,13 +84,11 @@ bool CoplanarTrianglesOverlap(const TriangleMesh& m, size_t f, size_t g) {
          StrictlyInside((b[0] + b[1] + b[2]) / 3.0, a[0], a[1], a[2]);
 }
 
-// Whether the two triangles lie in one plane, to a relative tolerance.
-bool Coplanar(const TriangleMesh& m, size_t f, size_t g) {
+// Whether the two triangles lie in one plane, to a relative tolerance; `nf` is f's normal.
+bool Coplanar(const TriangleMesh& m, size_t f, size_t g, const Vector3d& nf) {
   constexpr double kTolerance = 1e-9;
   const auto& F = m.faces[f];
   const auto& G = m.faces[g];
-  const Vector3d nf =
-      (m.vertices[F[1]] - m.vertices[F[0]]).cross(m.vertices[F[2]] - m.vertices[F[0]]);
   const Vector3d ng =
       (m.vertices[G[1]] - m.vertices[G[0]]).cross(m.vertices[G[2]] - m.vertices[G[0]]);
   const double nf_norm = nf.norm(), ng_norm = ng.norm();
@@ -111,9 +108,11 @@ bool Coplanar(const TriangleMesh& m, size_t f, size_t g) {
 }
 
 bool TrianglesIntersect(const TriangleMesh& m, size_t f, size_t g) {
-  if (Coplanar(m, f, g)) return CoplanarTrianglesOverlap(m, f, g);
   const auto& F = m.faces[f];
   const auto& G = m.faces[g];
+  const Vector3d nf =
+      (m.vertices[F[1]] - m.vertices[F[0]]).cross(m.vertices[F[2]] - m.vertices[F[0]]);
+  if (Coplanar(m, f, g, nf)) return CoplanarTrianglesOverlap(m, f, g, nf);
   for (int i = 0; i < 3; ++i) {
     if (SegmentHitsTriangle(m.vertices[F[i]], m.vertices[F[(i + 1) % 3]], m.vertices[G[0]],
                             m.vertices[G[1]], m.vertices[G[2]]) ||
@@ -123,11 +122,6 @@ bool TrianglesIntersect(const TriangleMesh& m, size_t f, size_t g) {
     }
   }
   return false;
-}
-
-int Find(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
 }
 
 }  // namespace
@@ -149,11 +143,6 @@ MeshChecks CheckMesh(const TriangleMesh& mesh,
     }
   }
   const internal::EdgeIndex edges(mesh.faces);
-  // Whether the face runs the edge from its lower vertex to its higher.
-  auto upward = [&](const internal::EdgeUse& u) {
-    const auto& t = mesh.faces[u.face];
-    return t[u.corner] < t[(u.corner + 1) % 3];
-  };
   std::vector<int> parent(nf);
   std::iota(parent.begin(), parent.end(), 0);
   edges.ForEach([&](const std::vector<internal::EdgeUse>& faces) {
@@ -168,37 +157,23 @@ MeshChecks CheckMesh(const TriangleMesh& mesh,
       }
     }
     if (faces.size() > 2) ++c.non_manifold_edges;
-    if (faces.size() == 2 && upward(faces[0]) == upward(faces[1])) ++c.inconsistent_edges;
+    if (faces.size() == 2 && internal::RunsUpward(mesh.faces[faces[0].face], faces[0].corner) ==
+                                 internal::RunsUpward(mesh.faces[faces[1].face], faces[1].corner)) {
+      ++c.inconsistent_edges;
+    }
     for (size_t k = 1; k < faces.size(); ++k) {
-      parent[Find(parent, faces[k].face)] = Find(parent, faces[0].face);
+      parent[internal::FindRoot(parent, faces[k].face)] = internal::FindRoot(parent, faces[0].face);
     }
   });
   if (free_boundary_edges == nullptr) c.crack_edges = 0;
   for (size_t f = 0; f < nf; ++f)
-    c.components += Find(parent, static_cast<int>(f)) == static_cast<int>(f);
+    c.components += internal::FindRoot(parent, static_cast<int>(f)) == static_cast<int>(f);
 
   // Vertex manifoldness: the faces round a vertex form one fan.
-  std::vector<std::vector<int>> around(nv);
-  for (size_t f = 0; f < nf; ++f) {
-    for (int i = 0; i < 3; ++i) around[mesh.faces[f][i]].push_back(static_cast<int>(f));
-  }
-  for (size_t v = 0; v < nv; ++v) {
-    const std::vector<int>& fs = around[v];
-    if (fs.size() < 2) continue;
-    std::vector<int> p(fs.size());
-    std::iota(p.begin(), p.end(), 0);
-    std::unordered_map<int32_t, int> seen;  // other vertex → first local face
-    for (size_t k = 0; k < fs.size(); ++k) {
-      for (int32_t w : mesh.faces[fs[k]]) {
-        if (w == static_cast<int32_t>(v)) continue;
-        auto [it, inserted] = seen.try_emplace(w, static_cast<int>(k));
-        if (!inserted) p[Find(p, static_cast<int>(k))] = Find(p, it->second);
-      }
+  for (const auto& fans : internal::VertexFans(mesh.faces, nv)) {
+    if (std::any_of(fans.begin(), fans.end(), [](const auto& f) { return f.second > 0; })) {
+      ++c.non_manifold_vertices;
     }
-    int fans = 0;
-    for (size_t k = 0; k < fs.size(); ++k)
-      fans += Find(p, static_cast<int>(k)) == static_cast<int>(k);
-    if (fans > 1) ++c.non_manifold_vertices;
   }
 
   // Self-intersections: triangles binned into a grid of about one triangle per cell.

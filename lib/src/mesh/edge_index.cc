@@ -2,6 +2,7 @@
 #include "edge_index.h"
 
 #include <algorithm>
+#include <numeric>
 
 namespace primesh::mesh::internal {
 
@@ -45,6 +46,43 @@ std::vector<std::pair<int32_t, int32_t>> EdgeIndex::SortedEdges() const {
   }
   std::sort(edges.begin(), edges.end());
   return edges;
+}
+
+int FindRoot(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+std::vector<std::vector<std::pair<int, int>>> VertexFans(
+    const std::vector<std::array<int32_t, 3>>& faces, size_t vertex_count,
+    const std::set<std::array<int32_t, 2>>* cut) {
+  std::vector<std::vector<int>> around(vertex_count);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    for (int32_t v : faces[f]) around[v].push_back(static_cast<int>(f));
+  }
+  std::vector<std::vector<std::pair<int, int>>> fans(vertex_count);
+  for (size_t v = 0; v < vertex_count; ++v) {
+    const std::vector<int>& fs = around[v];
+    std::vector<int> parent(fs.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    const int32_t u = static_cast<int32_t>(v);
+    std::unordered_map<int32_t, int> seen;  // other vertex → first local face on the edge to it
+    for (size_t k = 0; k < fs.size(); ++k) {
+      for (int32_t w : faces[fs[k]]) {
+        if (w == u || (cut && cut->count({std::min(u, w), std::max(u, w)}))) continue;
+        auto [it, inserted] = seen.try_emplace(w, static_cast<int>(k));
+        if (!inserted) parent[FindRoot(parent, static_cast<int>(k))] = FindRoot(parent, it->second);
+      }
+    }
+    std::unordered_map<int, int> fan_of_root;
+    for (size_t k = 0; k < fs.size(); ++k) {
+      const int root = FindRoot(parent, static_cast<int>(k));
+      const int fan =
+          fan_of_root.try_emplace(root, static_cast<int>(fan_of_root.size())).first->second;
+      fans[v].push_back({fs[k], fan});
+    }
+  }
+  return fans;
 }
 
 }  // namespace primesh::mesh::internal

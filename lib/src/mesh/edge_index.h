@@ -5,7 +5,9 @@
 #define PRIMESH_SRC_MESH_EDGE_INDEX_H_
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <set>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -46,6 +48,23 @@ class EdgeIndex {
   static int64_t Key(int32_t a, int32_t b);
   std::unordered_map<int64_t, std::vector<EdgeUse>> uses_;
 };
+
+// Whether `face` runs its edge from corner `corner` from the lower vertex index to the higher:
+// two faces on an edge are consistently oriented when they run it opposite ways.
+inline bool RunsUpward(const std::array<int32_t, 3>& face, int corner) {
+  return face[corner] < face[(corner + 1) % 3];
+}
+
+// The root of x in the union–find forest `parent`, halving paths on the way.
+int FindRoot(std::vector<int>& parent, int x);
+
+// Per vertex (of `vertex_count`), the fan each of its faces belongs to, as (face, fan) in
+// ascending face order, fan 0 holding its lowest face: faces round a vertex are in one fan when
+// they share an edge from it that is not in `cut` (sorted (lo, hi) pairs; null cuts none). A
+// vertex is manifold when its faces form one fan.
+std::vector<std::vector<std::pair<int, int>>> VertexFans(
+    const std::vector<std::array<int32_t, 3>>& faces, size_t vertex_count,
+    const std::set<std::array<int32_t, 2>>* cut = nullptr);
 
 }  // namespace primesh::mesh::internal
 

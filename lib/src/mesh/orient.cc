@@ -19,11 +19,6 @@ void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
   int regions = 0;
   for (int r : face_region) regions = std::max(regions, r + 1);
   const EdgeIndex edges(mesh.faces);
-  // Whether the face runs the edge from its lower vertex to its higher (before any flip).
-  auto upward = [&](const EdgeUse& u) {
-    const auto& t = mesh.faces[u.face];
-    return t[u.corner] < t[(u.corner + 1) % 3];
-  };
   // Region graph: two regions across a two-face edge want opposite directions there. Each pair
   // of regions decides by the majority of its shared edges (a few edges zipped across a fold
   // must not outvote the curve), and the regions are visited strongest pair first (a maximum
@@ -33,7 +28,8 @@ void Orient(TriangleMesh& mesh, const std::vector<int>& face_region,
     if (faces.size() != 2) return;
     const int ra = face_region[faces[0].face], rb = face_region[faces[1].face];
     if (ra == rb) return;
-    const bool same = upward(faces[0]) == upward(faces[1]);
+    const bool same = RunsUpward(mesh.faces[faces[0].face], faces[0].corner) ==
+                      RunsUpward(mesh.faces[faces[1].face], faces[1].corner);
     balance[{std::min(ra, rb), std::max(ra, rb)}] += same ? 1 : -1;
   });
   std::vector<std::vector<std::tuple<int, bool, int>>> graph(regions);  // (other, flip, weight)

@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
-#include <set>
 #include <unordered_map>
 
 #include "Eigen/Geometry"
@@ -545,50 +543,6 @@ size_t RemoveNonManifoldFaces(TriangleMesh& mesh, std::vector<int>& face_region)
   return removed;
 }
 
-namespace {
-
-int FindRoot(std::vector<int>& parent, int x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
-
-// Per vertex, the fan each of its faces belongs to (an index among that vertex's fans, 0 for the
-// fan holding its lowest face): faces round the vertex are in one fan when they share an edge
-// from it that is not in `cut`.
-std::vector<std::vector<std::pair<int, int>>> Fans(const TriangleMesh& mesh,
-                                                   const std::set<std::array<int32_t, 2>>& cut) {
-  std::vector<std::vector<std::pair<int, int>>> fans(mesh.vertices.size());  // (face, fan)
-  std::vector<std::vector<int>> around(mesh.vertices.size());
-  for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    for (int32_t v : mesh.faces[f]) around[v].push_back(static_cast<int>(f));
-  }
-  for (size_t v = 0; v < around.size(); ++v) {
-    const std::vector<int>& fs = around[v];
-    if (fs.empty()) continue;
-    std::vector<int> parent(fs.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    std::map<int32_t, int> seen;  // other vertex → first local face on the edge to it
-    for (size_t k = 0; k < fs.size(); ++k) {
-      for (int32_t w : mesh.faces[fs[k]]) {
-        const int32_t u = static_cast<int32_t>(v);
-        if (w == u || cut.count({std::min(u, w), std::max(u, w)})) continue;
-        auto [it, inserted] = seen.try_emplace(w, static_cast<int>(k));
-        if (!inserted) parent[FindRoot(parent, static_cast<int>(k))] = FindRoot(parent, it->second);
-      }
-    }
-    std::map<int, int> fan_of_root;  // faces come in ascending order: fan 0 holds the lowest
-    for (size_t k = 0; k < fs.size(); ++k) {
-      const int root = FindRoot(parent, static_cast<int>(k));
-      const int fan =
-          fan_of_root.try_emplace(root, static_cast<int>(fan_of_root.size())).first->second;
-      fans[v].push_back({fs[k], fan});
-    }
-  }
-  return fans;
-}
-
-}  // namespace
-
 SeparateStats SeparateFans(TriangleMesh& mesh, std::vector<std::array<int32_t, 2>>& free_edges) {
   SeparateStats stats;
   std::set<std::array<int32_t, 2>> cut;
@@ -599,11 +553,10 @@ SeparateStats SeparateFans(TriangleMesh& mesh, std::vector<std::array<int32_t, 2
     for (const auto& [a, b] : edges.SortedEdges()) {
       const std::vector<EdgeUse>& uses = edges.Uses(a, b);
       if (uses.size() != 2) continue;
-      auto upward = [&](const EdgeUse& u) {
-        const auto& t = mesh.faces[u.face];
-        return t[u.corner] < t[(u.corner + 1) % 3];
-      };
-      if (upward(uses[0]) == upward(uses[1])) cut.insert({a, b});
+      if (RunsUpward(mesh.faces[uses[0].face], uses[0].corner) ==
+          RunsUpward(mesh.faces[uses[1].face], uses[1].corner)) {
+        cut.insert({a, b});
+      }
     }
     for (size_t e = 0; e < free_edges.size(); ++e) {
       const std::vector<EdgeUse>& uses = edges.Uses(free_edges[e][0], free_edges[e][1]);
@@ -611,7 +564,7 @@ SeparateStats SeparateFans(TriangleMesh& mesh, std::vector<std::array<int32_t, 2
     }
   }
   stats.cut_edges = cut.size();
-  const auto fans = Fans(mesh, cut);
+  const auto fans = VertexFans(mesh.faces, mesh.vertices.size(), &cut);
   for (size_t v = 0; v < fans.size(); ++v) {
     std::map<int, int32_t> copy_of_fan;
     for (const auto& [f, fan] : fans[v]) {
