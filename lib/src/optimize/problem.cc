@@ -25,12 +25,18 @@ Eigen::Vector3d Project(const detect::Shape& shape, const Eigen::Vector3d& p) {
 bool MeetNear(const detect::Shape& a, const detect::Shape& b, const Eigen::Vector3d& p,
               double reach) {
   const Eigen::Vector3d q = ProjectOntoAll({&a, &b}, p);
-  const double on = 1e-3 * reach;
-  return (q - p).norm() <= reach && std::abs(detect::SignedDistance(a, q)) <= on &&
-         std::abs(detect::SignedDistance(b, q)) <= on;
+  return (q - p).norm() <= reach && OnAll({&a, &b}, q, reach);
 }
 
 }  // namespace
+
+bool OnAll(const std::vector<const detect::Shape*>& shapes, const Eigen::Vector3d& q,
+           double reach) {
+  const double on = 1e-3 * reach;
+  return std::all_of(shapes.begin(), shapes.end(), [&](const detect::Shape* s) {
+    return std::abs(detect::SignedDistance(*s, q)) <= on;
+  });
+}
 
 Eigen::Vector3d ProjectOntoAll(const std::vector<const detect::Shape*>& shapes,
                                const Eigen::Vector3d& p) {
@@ -163,14 +169,17 @@ void Problem::Relabel() {
     }
   }
   // Corners go onto all their shapes — unless the shapes meet far from here (nearly parallel
-  // ones), in which case the point stays an intersection point of the nearest neighbour.
+  // ones) or not at all (a plane's edge ten millimetres from a hole through it, both within
+  // reach of the hole's rim), in which case the point stays an intersection point of the
+  // nearest neighbour.
   for (size_t v = 0; v < x_.size(); ++v) {
     if (kind_[v] != PointKind::kCorner) continue;
     std::vector<const detect::Shape*> shapes = {
         &detection_.primitives[curves_[curve_of_[v]].primitive].shape};
     for (int j : adjacent_[v]) shapes.push_back(&detection_.primitives[j].shape);
     const Eigen::Vector3d q = ProjectOntoAll(shapes, x_[v]);
-    if ((q - x_[v]).norm() <= options_.intersection_radius_factor * radius_[v]) {
+    const double reach = options_.intersection_radius_factor * radius_[v];
+    if ((q - x_[v]).norm() <= reach && OnAll(shapes, q, reach)) {
       x_[v] = q;
     } else {
       DemoteToIntersection(v);
@@ -275,9 +284,10 @@ size_t Problem::SnapToEdges() {
     }
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (size_t u : group) mean += x_[u];
-    const Eigen::Vector3d q =
-        ProjectOntoAll(shapes_of(v), mean / static_cast<double>(group.size()));
-    if ((q - x_[v]).norm() > 2.0 * options_.intersection_radius_factor * radius_[v]) continue;
+    const std::vector<const detect::Shape*> shapes = shapes_of(v);
+    const Eigen::Vector3d q = ProjectOntoAll(shapes, mean / static_cast<double>(group.size()));
+    const double reach = 2.0 * options_.intersection_radius_factor * radius_[v];
+    if ((q - x_[v]).norm() > reach || !OnAll(shapes, q, reach)) continue;
     for (size_t u : group) {
       x_[u] = q;
       merged[u] = 1;

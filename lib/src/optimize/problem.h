@@ -62,6 +62,10 @@ class Problem {
   std::vector<ShapeData> data_;
 };
 
+// Whether q lies on every shape of `shapes`, to a thousandth of `reach`: where shapes have no
+// common point, ProjectOntoAll ends between them.
+bool OnAll(const std::vector<const detect::Shape*>& shapes, const Eigen::Vector3d& q, double reach);
+
 // Projects p onto every shape of `shapes` at once (Gauss–Newton on their signed distances, damped
 // towards p where they leave it free): a corner onto its three shapes, an edge point onto two.
 Eigen::Vector3d ProjectOntoAll(const std::vector<const detect::Shape*>& shapes,

@@ -82,6 +82,15 @@ inline double BoxEdgeDistance(const Eigen::Vector3d& p) {
   return best;
 }
 
+// The CAD part (testing::CadPartScene) in the plate's top and bottom faces: the distance in the
+// plane from p to the nearest rim — the through holes' (r 15 round x 25 and x 135) or the
+// fillet's foot (r 35 round the boss, x 80).
+inline double CadPartRimDistance(const Eigen::Vector3d& p) {
+  return std::min({std::abs(std::hypot(p.x() - 25, p.y() - 45) - 15),
+                   std::abs(std::hypot(p.x() - 135, p.y() - 45) - 15),
+                   std::abs(std::hypot(p.x() - 80, p.y() - 45) - 35)});
+}
+
 // A plane with the cylinder's footprint cut out (a scanner does not see under it) and the
 // cylinder's wall.
 inline LabeledCloud CylinderOnPlane(uint64_t seed) {

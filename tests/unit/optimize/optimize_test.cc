@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "gtest/gtest.h"
+#include "tests/testing/benchmark_scenes.h"
 #include "tests/unit/boundary/true_scenes.h"
 
 namespace primesh::optimize {
@@ -160,6 +161,42 @@ TEST(OptimizeTest, ParallelPlanesNearEachOtherShareNoEdge) {
     }
   }
   EXPECT_GT(points, 50u);
+}
+
+// The CAD part at 1 % noise: each through hole's rim comes within 2 ε of the plate's left or
+// right face (10 mm; ε about 6.5 mm), and the plate's faces do meet, along the plate's edge. A
+// rim point within reach of both the hole's wall and that face is no corner, as the three shapes
+// share no point; before, it was moved onto their least-squares compromise and then pulled to the
+// plate's edge, a spike across the plate face.
+TEST(OptimizeTest, HoleRimsNearThePlatesEdgeStayOnTheirRims) {
+  const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, 1);
+  std::vector<detect::Shape> shapes;
+  std::vector<int> plate_faces;
+  for (const testing::TrueShape& s : part.shapes) {
+    if (s.name == "plate_top" || s.name == "plate_bottom") {
+      plate_faces.push_back(static_cast<int>(shapes.size()));
+    }
+    shapes.push_back(s.shape);
+  }
+  const Truth t = boundary_test::Prepare(part.points, shapes, 0.0, 1);
+  const boundary::BoundaryCurves loops = boundary_test::Find(t);
+  const OptimizedCurves curves = Optimize(t, loops);
+  float epsilon = 0.0f;
+  for (const boundary::BoundaryLoop& l : loops.loops) {
+    for (float r : l.radius) epsilon = std::max(epsilon, r);
+  }
+  size_t rim_points = 0;
+  for (const Curve& c : curves.curves) {
+    if (c.outer ||
+        std::find(plate_faces.begin(), plate_faces.end(), c.primitive) == plate_faces.end()) {
+      continue;
+    }
+    for (const Eigen::Vector3d& p : c.points) {
+      ++rim_points;
+      EXPECT_LT(boundary_test::CadPartRimDistance(p), epsilon) << "at " << p.transpose();
+    }
+  }
+  EXPECT_GT(rim_points, 100u);
 }
 
 TEST(OptimizeTest, SameCurvesForAnyThreadCount) {
