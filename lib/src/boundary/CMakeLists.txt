@@ -1,3 +1,3 @@
 primesh_library(NAME boundary
-  SRCS boundary.cc candidates.cc loops.cc outline.cc
+  SRCS boundary.cc borrowed_holes.cc candidates.cc loops.cc outline.cc
   DEPS primesh::detect primesh::estimate primesh::cloud primesh::core absl::strings)

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "absl/strings/str_cat.h"
+#include "borrowed_holes.h"
 #include "candidates.h"
 #include "loops.h"
 #include "outline.h"
@@ -184,8 +185,21 @@ absl::StatusOr<BoundaryCurves> FindBoundaries(const cloud::PointCloud& cloud,
       !s.ok()) {
     return s;
   }
+  std::vector<const BoundaryLoop*> curved;
+  for (size_t i = 0; i < shapes; ++i) {
+    if (std::holds_alternative<detect::Plane>(detection.primitives[i].shape)) continue;
+    for (const BoundaryLoop& loop : per_shape[i]) curved.push_back(&loop);
+  }
+  std::vector<std::vector<BoundaryLoop>> borrowed(shapes);
+  for (size_t i = 0; i < shapes; ++i) {
+    if (const auto* plane = std::get_if<detect::Plane>(&detection.primitives[i].shape)) {
+      borrowed[i] = internal::BorrowedHoles(*plane, static_cast<int32_t>(i), cloud,
+                                            detection.labels, per_shape[i], curved);
+    }
+  }
   BoundaryCurves out;
   for (size_t i = 0; i < shapes; ++i) {
+    for (BoundaryLoop& loop : borrowed[i]) per_shape[i].push_back(std::move(loop));
     out.candidates += candidates[i];
     out.pruned += pruned[i];
     for (BoundaryLoop& loop : per_shape[i]) out.loops.push_back(std::move(loop));

@@ -141,6 +141,37 @@ TEST(BoundaryTest, EveryScannedPipeGetsAnOuterLoop) {
   }
 }
 
+// The CAD part at 1 % noise with its true shapes and labels: ε (about 6.5 mm) is so wide against
+// the through holes (r 15) that the plate's rim points see the far rim and no sector test finds
+// the holes; the plate faces still get them, from the holes' cylinders, on the true rims.
+TEST(BoundaryTest, PlateFacesGetTheHolesTheirWallsBound) {
+  for (uint64_t seed : {1, 2}) {
+    const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, seed);
+    std::vector<detect::Shape> shapes;
+    int top = -1, bottom = -1;
+    for (const testing::TrueShape& s : part.shapes) {
+      if (s.name == "plate_top") top = static_cast<int>(shapes.size());
+      if (s.name == "plate_bottom") bottom = static_cast<int>(shapes.size());
+      shapes.push_back(s.shape);
+    }
+    ASSERT_GE(top, 0);
+    ASSERT_GE(bottom, 0);
+    const Truth t = Prepare(part.points, shapes, 0.0, seed);
+    const BoundaryCurves curves = Find(t);
+    const std::vector<LoopCount> count = CountPerShape(curves, shapes.size());
+    EXPECT_EQ(count[bottom].holes, 2) << "seed " << seed;
+    EXPECT_EQ(count[top].holes, 3) << "seed " << seed << ": two holes and the fillet's foot";
+    for (const BoundaryLoop& loop : curves.loops) {
+      if (loop.outer || (loop.primitive != top && loop.primitive != bottom)) continue;
+      for (size_t k = 0; k < loop.points.size(); ++k) {
+        const Eigen::Vector3d& p = loop.points[k];
+        EXPECT_LT(CadPartRimDistance(p), loop.radius[k])
+            << "seed " << seed << " at " << p.transpose();
+      }
+    }
+  }
+}
+
 TEST(BoundaryTest, SameLoopsForAnyThreadCount) {
   std::vector<detect::Shape> shapes;
   LabeledCloud box = UnitBox(5, &shapes);
