@@ -16,6 +16,7 @@
 #include "bitmap.h"
 #include "coherent_labels.h"
 #include "competition.h"
+#include "fillets.h"
 #include "octree.h"
 #include "point_blocks.h"
 #include "primesh/cloud/spatial_order.h"
@@ -1012,7 +1013,7 @@ bool Detector::LooselySupports(const internal::Probe<Shape>& probe, uint32_t i,
 // holds it or its neighbour cell (so the result does not depend on the extraction order and no
 // disjoint patch is annexed); finally shapes left below ν are dropped.
 absl::Status Detector::Finish(Detection& out) {
-  const size_t shapes = shapes_.size();
+  size_t shapes = shapes_.size();
   std::vector<std::vector<uint32_t>> members(shapes);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (label_[i] >= 0) members[label_[i]].push_back(i);
@@ -1108,6 +1109,36 @@ absl::Status Detector::Finish(Detection& out) {
       ++out.redundant_removed;
     }
   }
+  // Fillets round the feet of the kept cylinders on the kept planes (fillets.h), before the
+  // final assignment, which gives them the corner's points they explain best.
+  const size_t first_fillet = shapes;
+  if (enabled_[static_cast<int>(ShapeType::kTorus)]) {
+    std::vector<internal::Fillet> fillets;
+    for (size_t s = 0; s < shapes; ++s) {
+      if (!kept[s] || !std::holds_alternative<Plane>(shapes_[s])) continue;
+      for (size_t q = 0; q < shapes; ++q) {
+        const Cylinder* cylinder = std::get_if<Cylinder>(&shapes_[q]);
+        if (!cylinder || !kept[q]) continue;
+        std::optional<internal::Fillet> fillet =
+            internal::FilletBetween(std::get<Plane>(shapes_[s]), static_cast<int32_t>(s), *cylinder,
+                                    static_cast<int32_t>(q), label_, ws_, min_support_);
+        if (!fillet) continue;
+        // The torus is tangent to the two shapes as refitted without its points.
+        shapes_[s] = fillet->plane;
+        shapes_[q] = fillet->cylinder;
+        fillets.push_back(std::move(*fillet));
+      }
+    }
+    for (internal::Fillet& fillet : fillets) {
+      shapes_.push_back(fillet.torus);
+      kept.push_back(1);
+      occupied.emplace_back(DomainCoordinates(fillet.torus, fillet.support),
+                            GridFor(fillet.torus, fillet.support));
+      members.push_back(std::move(fillet.support));
+      ++out.fillets_added;
+    }
+    shapes = shapes_.size();
+  }
   std::vector<int32_t> relabel(ws_.size(), -1);
   std::vector<internal::ClaimList> claims(ws_.size());
   std::vector<internal::Probe<Shape>> probes;
@@ -1156,7 +1187,10 @@ absl::Status Detector::Finish(Detection& out) {
   for (size_t s = 0; s < shapes; ++s) {
     if (count[s] < min_support_) continue;
     new_id[s] = static_cast<int32_t>(out.primitives.size());
-    const std::optional<Shape> refit = Refit(shapes_[s], final_points[s], final_normals[s]);
+    // Not a fillet: on the narrow band its final points make at 1 % noise, a free torus trades
+    // its minor radius against its major one (r 10 became 3.4); it stays tangent to both shapes.
+    const std::optional<Shape> refit =
+        s < first_fillet ? Refit(shapes_[s], final_points[s], final_normals[s]) : std::nullopt;
     out.primitives.push_back({refit ? *refit : shapes_[s], 0, 0.0});
   }
   std::vector<double> squared(out.primitives.size(), 0.0);

@@ -182,6 +182,7 @@ std::string ReportJson(const ReportInput& input, const ReconstructOptions& optio
         {"candidates_drawn", r.detection.candidates_drawn},
         {"replaced_by_simpler", r.detection.replaced_by_simpler},
         {"replaced_by_complex", r.detection.replaced_by_complex},
+        {"fillets_added", r.detection.fillets_added},
         {"rejected_as_planes", r.detection.rejected_as_planes},
         {"rejected_as_sparse", r.detection.rejected_as_sparse},
         {"rejected_in_near_field", r.detection.rejected_in_near_field},

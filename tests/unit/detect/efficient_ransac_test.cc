@@ -450,6 +450,31 @@ TEST(DetectTest, TheCadPartsBossIsACylinderAtOnePercentNoise) {
   }
 }
 
+// The machined part's fillet (a quarter of a torus tube, R 35 and r 10, rounding the boss's foot
+// into the plate) was never found: tangent to both, it lies in their bands along its edges, and
+// the plate's face and the boss, extracted first, took those (at 0.5 % 2 765 and 2 190 of its
+// 5 352 points) and left a strip below ν. With both found, the torus round the boss's foot has
+// one free parameter, its radius.
+TEST(DetectTest, TheCadPartsFilletIsFoundRoundTheBosssFoot) {
+  for (const auto& [noise, seed] : {std::pair{0.005, uint64_t{1}}, std::pair{0.005, uint64_t{2}},
+                                    std::pair{0.01, uint64_t{1}}, std::pair{0.01, uint64_t{2}}}) {
+    SCOPED_TRACE(::testing::Message() << "noise " << noise << ", seed " << seed);
+    const double sigma = noise * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
+    const testing::BenchmarkScene part = testing::CadPartScene(100'000, noise, seed);
+    const Scene scene = WithOneShape(part, "fillet");
+    ASSERT_EQ(scene.shapes.size(), 1u);
+    const Outcome out = DetectScene(scene);
+    SCOPED_TRACE("detected:" + Describe(out.detection));
+    ASSERT_GE(out.match[0], 0);
+    EXPECT_GE(out.iou[0], 0.5);
+    const auto* torus = std::get_if<Torus>(&out.detection.primitives[out.match[0]].shape);
+    ASSERT_NE(torus, nullptr);
+    EXPECT_NEAR(torus->major_radius, 35.0, sigma);
+    EXPECT_NEAR(torus->minor_radius, 10.0, sigma);
+    EXPECT_LT(AxisAngle(torus->axis, Eigen::Vector3d::UnitZ()), 3.0);
+  }
+}
+
 // ν bounds the shapes reported, and a shape is reported with the points the final assignment
 // gives it, its edge bands included, where the blurred normals fail the search's stricter test.
 // The benchmark's 200k room: the side of its table holds 2 146 points at ν 1 996, 1 930 strictly.

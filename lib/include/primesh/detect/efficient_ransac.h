@@ -101,6 +101,7 @@ struct Detection {
   // points' normals a cylinder inside it follows far better.
   size_t replaced_by_complex = 0;
   size_t redundant_removed = 0;  // shapes whose points larger shapes explained
+  size_t fillets_added = 0;      // tori rounding a cylinder's foot on a plane, found last
   size_t reassigned_points = 0;  // points whose label changed in the final reassignment
   size_t claimed_outliers = 0;   // estimation outliers claimed by ClaimOutliers
 };

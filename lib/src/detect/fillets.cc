@@ -1,0 +1,183 @@
+#include "fillets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace primesh::detect::internal {
+namespace {
+
+// The cylinder's axis and the plane's normal within this angle: a boss standing on its face.
+constexpr double kSquareDegrees = 5.0;
+// Radii tried: from half the points' median tolerance up to the cylinder's radius, each this
+// factor above the last.
+constexpr double kRadiusStep = 1.05;
+// A fillet of radius ρ explains the corner's points better than the sharp corner (ρ = 0) by at
+// least kMinGain in all and kMinMeanGain per point of its quarter, in squared distances to the
+// profile, each truncated at the point's tolerance and in units of its square. On the CAD part
+// (four seeds each) its fillet gains 175–640 in all, 0.05–0.14 per point at 0.5 % noise, 36–95
+// and 0.010–0.020 at 1 %; its sharp rims (hole rims, the boss's foot where no fillet is) gain
+// at most 0.3 at any radius. The bound per point keeps a slight misfit of the two shapes, summed
+// over a large scan, from passing for a fillet.
+constexpr double kMinGain = 10.0;
+constexpr double kMinMeanGain = 0.005;
+
+// A point near the corner, in the corner's frame: `across` its height above the plane towards
+// the cylinder's side, `out` its distance from the cylinder's wall towards the plane's side.
+struct CornerPoint {
+  uint32_t index;
+  double across;
+  double out;
+};
+
+// The distance in the corner's frame from (across, out) to the corner's profile rounded with
+// radius `rho`: the plane (across 0) from out = ρ on, the wall (out 0) from across = ρ on, and
+// between them the quarter circle of radius ρ round (ρ, ρ). ρ = 0 is the sharp corner.
+double ProfileDistance(double across, double out, double rho) {
+  double d = std::min(std::hypot(across, std::max(rho - out, 0.0)),
+                      std::hypot(out, std::max(rho - across, 0.0)));
+  if (rho > 0.0 && across <= rho && out <= rho) {
+    d = std::min(d, std::abs(std::hypot(across - rho, out - rho) - rho));
+  }
+  return d;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto middle = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), middle, v.end());
+  return *middle;
+}
+
+// The corner where `cylinder` meets `plane`, with the points near it and the radius whose
+// rounded profile fits them best.
+struct Corner {
+  Eigen::Vector3d centre;  // where the axis pierces the plane
+  Eigen::Vector3d axis;    // the cylinder's, along the plane's normal
+  double up = 1.0;         // the side of the plane the cylinder rises on (±1 along its normal)
+  double outward = 1.0;    // the side of the wall the plane extends to (+1: away from the axis)
+  std::vector<CornerPoint> points;
+  double rho = 0.0;   // the best radius, 0 when no radius fits better than the sharp corner
+  double gain = 0.0;  // its gain over the sharp corner (see kMinGain)
+
+  // Between the two tangent lines of the fillet of radius rho, off neither shape by more than
+  // the point's tolerance t.
+  bool InQuarter(const CornerPoint& c, double t) const {
+    return c.across <= rho && c.out <= rho && c.across >= -t && c.out >= -t;
+  }
+};
+
+std::optional<Corner> FitCorner(const Plane& plane, int32_t plane_label, const Cylinder& cylinder,
+                                int32_t cylinder_label, const std::vector<int32_t>& labels,
+                                const WorkingSet& points) {
+  const Eigen::Vector3d& n = plane.normal;
+  Corner corner;
+  corner.axis =
+      cylinder.axis.dot(n) < 0.0 ? Eigen::Vector3d(-cylinder.axis) : Eigen::Vector3d(cylinder.axis);
+  const Eigen::Vector3d& u = corner.axis;
+  if (u.dot(n) < std::cos(kSquareDegrees * std::numbers::pi / 180.0)) return std::nullopt;
+  const double r = cylinder.radius;
+  corner.centre = cylinder.axis_point - SignedDistance(plane, cylinder.axis_point) / u.dot(n) * u;
+  std::vector<double> cylinder_side, plane_side, tolerance;
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    const int32_t label = labels[i];
+    if (label != plane_label && label != cylinder_label && label >= 0) continue;
+    const Eigen::Vector3d d = points.position[i] - corner.centre;
+    const double height = SignedDistance(plane, points.position[i]);
+    const double wall = (d - d.dot(u) * u).norm() - r;
+    const double reach = r + points.tolerance[i];
+    if (std::abs(height) > reach || std::abs(wall) > reach) continue;
+    corner.points.push_back({i, height, wall});
+    tolerance.push_back(points.tolerance[i]);
+    if (label == cylinder_label) cylinder_side.push_back(height);
+    if (label == plane_label) plane_side.push_back(wall);
+  }
+  if (cylinder_side.empty() || plane_side.empty()) return std::nullopt;
+  // The cylinder rises from the plane on one side of it, and the plane extends from the wall
+  // outwards (a boss, a hole's rim) or inwards (a counterbore's floor): the fillet's tube sits in
+  // that quadrant, tangent to both.
+  corner.up = Median(cylinder_side) < 0.0 ? -1.0 : 1.0;
+  corner.outward = Median(plane_side) < 0.0 ? -1.0 : 1.0;
+  for (CornerPoint& c : corner.points) c.across *= corner.up, c.out *= corner.outward;
+  // Per radius, the squared distances to the rounded profile, each truncated at the point's
+  // tolerance and in units of it, against the sharp corner's.
+  auto misfit = [&](const CornerPoint& c, double rho) {
+    const double t = points.tolerance[c.index];
+    return std::min(std::pow(ProfileDistance(c.across, c.out, rho) / t, 2), 1.0);
+  };
+  for (double rho = 0.5 * Median(tolerance); rho <= r; rho *= kRadiusStep) {
+    double gain = 0.0;
+    for (const CornerPoint& c : corner.points) gain += misfit(c, 0.0) - misfit(c, rho);
+    if (gain > corner.gain) corner.gain = gain, corner.rho = rho;
+  }
+  return corner;
+}
+
+// `shape` refitted on the points labelled `label` outside the corner's quarter, which its
+// extraction took in and which lean it into the fillet (at 1 % noise the CAD part's plate face
+// rose by 0.25 mm and its boss tilted by 0.8°, and the best radius came out 1 mm short).
+template <class S>
+S RefitOutsideQuarter(const S& shape, int32_t label, const Corner& corner,
+                      const std::vector<int32_t>& labels, const WorkingSet& points) {
+  std::vector<uint8_t> in_quarter(points.size(), 0);
+  for (const CornerPoint& c : corner.points) {
+    in_quarter[c.index] = corner.InQuarter(c, points.tolerance[c.index]);
+  }
+  std::vector<Eigen::Vector3d> p, normals;
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    if (labels[i] != label || in_quarter[i]) continue;
+    p.push_back(points.position[i]);
+    normals.push_back(points.normal[i]);
+  }
+  const std::optional<Shape> refit = Refit(Shape(shape), p, normals);
+  const S* same = refit ? std::get_if<S>(&*refit) : nullptr;
+  return same ? *same : shape;
+}
+
+}  // namespace
+
+std::optional<Fillet> FilletBetween(const Plane& plane, int32_t plane_label,
+                                    const Cylinder& cylinder, int32_t cylinder_label,
+                                    const std::vector<int32_t>& labels, const WorkingSet& points,
+                                    size_t min_support) {
+  std::optional<Corner> corner =
+      FitCorner(plane, plane_label, cylinder, cylinder_label, labels, points);
+  if (!corner || !(corner->rho > 0.0)) return std::nullopt;
+  const Plane plane_fit = RefitOutsideQuarter(plane, plane_label, *corner, labels, points);
+  const Cylinder cylinder_fit =
+      RefitOutsideQuarter(cylinder, cylinder_label, *corner, labels, points);
+  corner = FitCorner(plane_fit, plane_label, cylinder_fit, cylinder_label, labels, points);
+  if (!corner || !(corner->rho > 0.0)) return std::nullopt;
+  size_t quarter = 0;
+  for (const CornerPoint& c : corner->points) {
+    quarter += corner->InQuarter(c, points.tolerance[c.index]) ? 1 : 0;
+  }
+  if (corner->gain < kMinGain || corner->gain < kMinMeanGain * static_cast<double>(quarter)) {
+    return std::nullopt;
+  }
+  const double rho = corner->rho;
+  Fillet fillet{Torus{corner->centre + corner->up * rho * plane_fit.normal, corner->axis,
+                      cylinder_fit.radius + corner->outward * rho, rho},
+                {},
+                plane_fit,
+                cylinder_fit};
+  // Its support: the quarter's points that support the torus and lie closer to it than to the
+  // shape they are labelled.
+  for (const CornerPoint& c : corner->points) {
+    if (!corner->InQuarter(c, points.tolerance[c.index]) ||
+        !points.Supports(fillet.torus, c.index)) {
+      continue;
+    }
+    const double d = Distance(fillet.torus, points.position[c.index]);
+    const int32_t label = labels[c.index];
+    if ((label == plane_label && d >= std::abs(c.across)) ||
+        (label == cylinder_label && d >= std::abs(c.out))) {
+      continue;
+    }
+    fillet.support.push_back(c.index);
+  }
+  if (fillet.support.size() < min_support) return std::nullopt;
+  return fillet;
+}
+
+}  // namespace primesh::detect::internal
