@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include "polygon.h"
+
 namespace primesh::boundary::internal {
 namespace {
 
@@ -27,23 +29,11 @@ constexpr double kNearShare = 0.5;
 // hole radius 2.3ε).
 constexpr double kEmptyShare = 0.5;
 
-using Polygon = std::vector<Eigen::Vector2d>;
-
 Polygon InPlane(const detect::Plane& plane, const std::vector<Eigen::Vector3d>& points) {
   Polygon out;
   out.reserve(points.size());
   for (const Eigen::Vector3d& p : points) out.push_back(detect::Parameterize(plane, p));
   return out;
-}
-
-double Area(const Polygon& polygon) {
-  double twice = 0.0;
-  for (size_t k = 0; k < polygon.size(); ++k) {
-    const Eigen::Vector2d& a = polygon[k];
-    const Eigen::Vector2d& b = polygon[(k + 1) % polygon.size()];
-    twice += a.x() * b.y() - a.y() * b.x();
-  }
-  return 0.5 * twice;
 }
 
 // Whether a ray from q along +u crosses the polygon an odd number of times.
@@ -123,7 +113,7 @@ std::vector<BoundaryLoop> BorrowedHoles(const detect::Plane& plane, int32_t prim
   double region_area = 0.0;
   for (const BoundaryLoop& loop : own) {
     region.push_back(InPlane(plane, loop.points));
-    region_area += (loop.outer ? 1.0 : -1.0) * std::abs(Area(region.back()));
+    region_area += (loop.outer ? 1.0 : -1.0) * std::abs(SignedArea(region.back()));
   }
   if (!(region_area > 0.0)) return holes;
 
@@ -132,7 +122,7 @@ std::vector<BoundaryLoop> BorrowedHoles(const detect::Plane& plane, int32_t prim
   std::vector<double> areas(others.size());
   for (size_t i = 0; i < others.size(); ++i) {
     shapes_of[i] = InPlane(plane, others[i]->points);
-    areas[i] = std::abs(Area(shapes_of[i]));
+    areas[i] = std::abs(SignedArea(shapes_of[i]));
   }
   std::vector<size_t> order(others.size());
   std::iota(order.begin(), order.end(), size_t{0});

@@ -9,6 +9,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "polygon.h"
+
 namespace primesh::boundary::internal {
 namespace {
 
@@ -134,16 +136,6 @@ std::vector<std::vector<Eigen::Vector2d>> TraceOutlines(const Grid& grid) {
     if (loop.size() >= 4) loops.push_back(std::move(loop));
   }
   return loops;
-}
-
-double SignedArea(const std::vector<Eigen::Vector2d>& p) {
-  double area = 0.0;
-  for (size_t k = 0; k < p.size(); ++k) {
-    const Eigen::Vector2d& a = p[k];
-    const Eigen::Vector2d& b = p[(k + 1) % p.size()];
-    area += a.x() * b.y() - a.y() * b.x();
-  }
-  return 0.5 * area;
 }
 
 // Two passes of (1, 2, 1) / 4 round the loop: the staircase of cell edges becomes a line while a
