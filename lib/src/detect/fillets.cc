@@ -9,8 +9,10 @@ namespace {
 
 // The cylinder's axis and the plane's normal within this angle: a boss standing on its face.
 constexpr double kSquareDegrees = 5.0;
-// Radii tried: from half the points' median tolerance up to the cylinder's radius, each this
-// factor above the last.
+// Radii tried: from half the points' median tolerance up to the cylinder's radius or this many
+// tolerances, whichever is less (it bounds the corner's points and the trials on a cylinder of
+// huge radius), each this factor above the last.
+constexpr double kMaxRadiusTolerances = 100.0;
 constexpr double kRadiusStep = 1.05;
 // A fillet of radius ρ explains the corner's points better than the sharp corner (ρ = 0) by at
 // least kMinGain in all and kMinMeanGain per point of its quarter, in squared distances to the
@@ -85,7 +87,8 @@ std::optional<Corner> FitCorner(const Plane& plane, int32_t plane_label, const C
     const Eigen::Vector3d d = points.position[i] - corner.centre;
     const double height = SignedDistance(plane, points.position[i]);
     const double wall = (d - d.dot(u) * u).norm() - r;
-    const double reach = r + points.tolerance[i];
+    const double t = points.tolerance[i];
+    const double reach = std::min(r, kMaxRadiusTolerances * t) + t;
     if (std::abs(height) > reach || std::abs(wall) > reach) continue;
     corner.points.push_back({i, height, wall});
     tolerance.push_back(points.tolerance[i]);
@@ -105,7 +108,10 @@ std::optional<Corner> FitCorner(const Plane& plane, int32_t plane_label, const C
     const double t = points.tolerance[c.index];
     return std::min(std::pow(ProfileDistance(c.across, c.out, rho) / t, 2), 1.0);
   };
-  for (double rho = 0.5 * Median(tolerance); rho <= r; rho *= kRadiusStep) {
+  const double typical = Median(tolerance);
+  if (!(typical > 0.0)) return std::nullopt;
+  const double largest = std::min(r, kMaxRadiusTolerances * typical);
+  for (double rho = 0.5 * typical; rho <= largest; rho *= kRadiusStep) {
     double gain = 0.0;
     for (const CornerPoint& c : corner.points) gain += misfit(c, 0.0) - misfit(c, rho);
     if (gain > corner.gain) corner.gain = gain, corner.rho = rho;
