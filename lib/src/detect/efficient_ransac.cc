@@ -1116,6 +1116,7 @@ absl::Status Detector::Finish(Detection& out) {
     std::vector<internal::Fillet> fillets;
     for (size_t s = 0; s < shapes; ++s) {
       if (!kept[s] || !std::holds_alternative<Plane>(shapes_[s])) continue;
+      PRIMESH_RETURN_IF_ERROR(context_.Check());
       for (size_t q = 0; q < shapes; ++q) {
         const Cylinder* cylinder = std::get_if<Cylinder>(&shapes_[q]);
         if (!cylinder || !kept[q]) continue;
