@@ -17,10 +17,9 @@ constexpr double kRadiusStep = 1.05;
 // A fillet of radius ρ explains the corner's points better than the sharp corner (ρ = 0) by at
 // least kMinGain in all and kMinMeanGain per point of its quarter, in squared distances to the
 // profile, each truncated at the point's tolerance and in units of its square. On the CAD part
-// (four seeds each) its fillet gains 175–640 in all, 0.05–0.14 per point at 0.5 % noise, 36–95
-// and 0.010–0.020 at 1 %; its sharp rims (hole rims, the boss's foot where no fillet is) gain
-// at most 0.3 at any radius. The bound per point keeps a slight misfit of the two shapes, summed
-// over a large scan, from passing for a fillet.
+// (four seeds each) its fillet gains 205–700 in all, 0.06–0.14 per point at 0.5 % noise, 90–117
+// and 0.020–0.024 at 1 %; its sharp hole rims gain at most 0.3 at any radius. The bound per point
+// keeps a slight misfit of the two shapes, summed over a large scan, from passing for a fillet.
 constexpr double kMinGain = 10.0;
 constexpr double kMinMeanGain = 0.005;
 
