@@ -190,16 +190,17 @@ absl::StatusOr<BoundaryCurves> FindBoundaries(const cloud::PointCloud& cloud,
     if (std::holds_alternative<detect::Plane>(detection.primitives[i].shape)) continue;
     for (const BoundaryLoop& loop : per_shape[i]) curved.push_back(&loop);
   }
-  std::vector<std::vector<BoundaryLoop>> borrowed(shapes);
+  // Only the planes' lists grow: `curved` points into the others'.
   for (size_t i = 0; i < shapes; ++i) {
-    if (const auto* plane = std::get_if<detect::Plane>(&detection.primitives[i].shape)) {
-      borrowed[i] = internal::BorrowedHoles(*plane, static_cast<int32_t>(i), cloud,
-                                            detection.labels, per_shape[i], curved);
+    const auto* plane = std::get_if<detect::Plane>(&detection.primitives[i].shape);
+    if (!plane) continue;
+    for (BoundaryLoop& hole : internal::BorrowedHoles(*plane, static_cast<int32_t>(i), cloud,
+                                                      detection.labels, per_shape[i], curved)) {
+      per_shape[i].push_back(std::move(hole));
     }
   }
   BoundaryCurves out;
   for (size_t i = 0; i < shapes; ++i) {
-    for (BoundaryLoop& loop : borrowed[i]) per_shape[i].push_back(std::move(loop));
     out.candidates += candidates[i];
     out.pruned += pruned[i];
     for (BoundaryLoop& loop : per_shape[i]) out.loops.push_back(std::move(loop));

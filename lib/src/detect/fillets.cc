@@ -90,7 +90,7 @@ std::optional<Corner> FitCorner(const Plane& plane, int32_t plane_label, const C
     const double reach = std::min(r, kMaxRadiusTolerances * t) + t;
     if (std::abs(height) > reach || std::abs(wall) > reach) continue;
     corner.points.push_back({i, height, wall});
-    tolerance.push_back(points.tolerance[i]);
+    tolerance.push_back(t);
     if (label == cylinder_label) cylinder_side.push_back(height);
     if (label == plane_label) plane_side.push_back(wall);
   }
@@ -109,10 +109,14 @@ std::optional<Corner> FitCorner(const Plane& plane, int32_t plane_label, const C
   };
   const double typical = Median(tolerance);
   if (!(typical > 0.0)) return std::nullopt;
+  std::vector<double> sharp;
+  sharp.reserve(corner.points.size());
+  for (const CornerPoint& c : corner.points) sharp.push_back(misfit(c, 0.0));
   const double largest = std::min(r, kMaxRadiusTolerances * typical);
   for (double rho = 0.5 * typical; rho <= largest; rho *= kRadiusStep) {
     double gain = 0.0;
-    for (const CornerPoint& c : corner.points) gain += misfit(c, 0.0) - misfit(c, rho);
+    for (size_t k = 0; k < corner.points.size(); ++k)
+      gain += sharp[k] - misfit(corner.points[k], rho);
     if (gain > corner.gain) corner.gain = gain, corner.rho = rho;
   }
   return corner;

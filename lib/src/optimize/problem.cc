@@ -24,8 +24,7 @@ Eigen::Vector3d Project(const detect::Shape& shape, const Eigen::Vector3d& p) {
 // leave it halfway between the two, on neither.
 bool MeetNear(const detect::Shape& a, const detect::Shape& b, const Eigen::Vector3d& p,
               double reach) {
-  const Eigen::Vector3d q = ProjectOntoAll({&a, &b}, p);
-  return (q - p).norm() <= reach && OnAll({&a, &b}, q, reach);
+  return CommonPointNear({&a, &b}, p, reach).has_value();
 }
 
 }  // namespace
@@ -36,6 +35,13 @@ bool OnAll(const std::vector<const detect::Shape*>& shapes, const Eigen::Vector3
   return std::all_of(shapes.begin(), shapes.end(), [&](const detect::Shape* s) {
     return std::abs(detect::SignedDistance(*s, q)) <= on;
   });
+}
+
+std::optional<Eigen::Vector3d> CommonPointNear(const std::vector<const detect::Shape*>& shapes,
+                                               const Eigen::Vector3d& p, double reach) {
+  const Eigen::Vector3d q = ProjectOntoAll(shapes, p);
+  if ((q - p).norm() > reach || !OnAll(shapes, q, reach)) return std::nullopt;
+  return q;
 }
 
 Eigen::Vector3d ProjectOntoAll(const std::vector<const detect::Shape*>& shapes,
@@ -177,10 +183,9 @@ void Problem::Relabel() {
     std::vector<const detect::Shape*> shapes = {
         &detection_.primitives[curves_[curve_of_[v]].primitive].shape};
     for (int j : adjacent_[v]) shapes.push_back(&detection_.primitives[j].shape);
-    const Eigen::Vector3d q = ProjectOntoAll(shapes, x_[v]);
-    const double reach = options_.intersection_radius_factor * radius_[v];
-    if ((q - x_[v]).norm() <= reach && OnAll(shapes, q, reach)) {
-      x_[v] = q;
+    if (const std::optional<Eigen::Vector3d> q =
+            CommonPointNear(shapes, x_[v], options_.intersection_radius_factor * radius_[v])) {
+      x_[v] = *q;
     } else {
       DemoteToIntersection(v);
     }

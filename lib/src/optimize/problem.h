@@ -4,6 +4,7 @@
 #define PRIMESH_OPTIMIZE_PROBLEM_H_
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "Eigen/Core"
@@ -65,6 +66,11 @@ class Problem {
 // Whether q lies on every shape of `shapes`, to a thousandth of `reach`: where shapes have no
 // common point, ProjectOntoAll ends between them.
 bool OnAll(const std::vector<const detect::Shape*>& shapes, const Eigen::Vector3d& q, double reach);
+
+// ProjectOntoAll from p when that lands on every shape within `reach` of p, else nullopt (no
+// point the shapes share near p).
+std::optional<Eigen::Vector3d> CommonPointNear(const std::vector<const detect::Shape*>& shapes,
+                                               const Eigen::Vector3d& p, double reach);
 
 // Projects p onto every shape of `shapes` at once (Gauss–Newton on their signed distances, damped
 // towards p where they leave it free): a corner onto its three shapes, an edge point onto two.
