@@ -1018,12 +1018,13 @@ absl::Status Detector::Finish(Detection& out) {
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (label_[i] >= 0) members[label_[i]].push_back(i);
   }
+  // Shape s's bitmap of its members, in its current parameters' domain.
+  auto cells_of = [&](const Shape& shape, std::span<const uint32_t> points) {
+    return internal::OccupiedCells(DomainCoordinates(shape, points), GridFor(shape, points));
+  };
   std::vector<internal::OccupiedCells> occupied;
   occupied.reserve(shapes);
-  for (size_t s = 0; s < shapes; ++s) {
-    occupied.emplace_back(DomainCoordinates(shapes_[s], members[s]),
-                          GridFor(shapes_[s], members[s]));
-  }
+  for (size_t s = 0; s < shapes; ++s) occupied.push_back(cells_of(shapes_[s], members[s]));
   // Whether shape s explains point i: within twice its band, its normal within the loose bound,
   // next to its points in its bitmap.
   auto explains = [&](size_t s, uint32_t i) {
@@ -1078,8 +1079,7 @@ absl::Status Detector::Finish(Detection& out) {
     }
     if (simpler) {
       shapes_[s] = *simpler;
-      occupied[s] = internal::OccupiedCells(DomainCoordinates(shapes_[s], members[s]),
-                                            GridFor(shapes_[s], members[s]));
+      occupied[s] = cells_of(shapes_[s], members[s]);
       ++out.replaced_by_simpler;
     }
   }
@@ -1127,14 +1127,15 @@ absl::Status Detector::Finish(Detection& out) {
         // The torus is tangent to the two shapes as refitted without its points.
         shapes_[s] = fillet->plane;
         shapes_[q] = fillet->cylinder;
+        occupied[s] = cells_of(shapes_[s], members[s]);
+        occupied[q] = cells_of(shapes_[q], members[q]);
         fillets.push_back(std::move(*fillet));
       }
     }
     for (internal::Fillet& fillet : fillets) {
       shapes_.push_back(fillet.torus);
       kept.push_back(1);
-      occupied.emplace_back(DomainCoordinates(fillet.torus, fillet.support),
-                            GridFor(fillet.torus, fillet.support));
+      occupied.push_back(cells_of(fillet.torus, fillet.support));
       members.push_back(std::move(fillet.support));
       ++out.fillets_added;
     }
