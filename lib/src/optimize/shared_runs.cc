@@ -20,34 +20,46 @@ struct Run {
   int neighbour = -1;
 };
 
-bool InRun(const Curve& c, size_t k) {
-  return c.kinds[k] == PointKind::kIntersection && c.adjacent[k].size() == 1;
+// The neighbour along which point k of `c` runs, or −1.
+int RunNeighbour(const Curve& c, size_t k) {
+  return c.kinds[k] == PointKind::kIntersection && c.adjacent[k].size() == 1 ? c.adjacent[k][0]
+                                                                             : -1;
 }
 
 std::vector<Run> RunsOf(const Curve& c, size_t curve) {
-  std::vector<Run> runs;
   const size_t n = c.points.size();
-  // A break: a point that is in no run, or whose neighbour differs from its predecessor's.
+  std::vector<int> along(n);
+  for (size_t k = 0; k < n; ++k) along[k] = RunNeighbour(c, k);
+  // A gap of up to kMaxStub regular points between two stretches along the same neighbour (a
+  // stray boundary point off the edge) is part of one run: split in two, both halves would pair
+  // with the neighbour's one run and take its whole length each. A corner is kept.
+  auto regular = [&](size_t k) { return c.kinds[k % n] == PointKind::kRegular; };
+  for (size_t k = 0; k < n; ++k) {
+    if (along[k] < 0 || !regular(k + 1)) continue;
+    size_t gap = 1;
+    while (gap <= kMaxStub && gap < n && regular(k + 1 + gap)) ++gap;
+    if (gap > kMaxStub || along[(k + 1 + gap) % n] != along[k]) continue;
+    for (size_t g = 1; g <= gap; ++g) along[(k + g) % n] = along[k];
+  }
+  std::vector<Run> runs;
+  // Start after a break: a point in no run, or whose neighbour differs from its predecessor's.
   size_t start = n;
   for (size_t k = 0; k < n && start == n; ++k) {
-    const size_t previous = (k + n - 1) % n;
-    if (!InRun(c, k) || !InRun(c, previous) || c.adjacent[k] != c.adjacent[previous]) start = k;
+    const int previous = along[(k + n - 1) % n];
+    if (along[k] < 0 || previous < 0 || along[k] != previous) start = k;
   }
   if (start == n) {
-    if (n > 0 && InRun(c, 0)) runs.push_back({curve, 0, n, true, c.adjacent[0][0]});
+    if (n > 0 && along[0] >= 0) runs.push_back({curve, 0, n, true, along[0]});
     return runs;
   }
   for (size_t step = 0; step < n;) {
     const size_t k = (start + step) % n;
-    if (!InRun(c, k)) {
+    if (along[k] < 0) {
       ++step;
       continue;
     }
-    Run r{curve, k, 0, false, c.adjacent[k][0]};
-    while (step < n && InRun(c, (start + step) % n) &&
-           c.adjacent[(start + step) % n][0] == r.neighbour) {
-      ++r.length, ++step;
-    }
+    Run r{curve, k, 0, false, along[k]};
+    while (step < n && along[(start + step) % n] == r.neighbour) ++r.length, ++step;
     runs.push_back(r);
   }
   return runs;
@@ -152,16 +164,11 @@ void Apply(Curve& c, std::vector<Edit> edits) {
     out.kinds.push_back(kind);
     out.adjacent.push_back(adjacent);
   };
-  // Start at a point that no edit owns (a whole-loop edit replaces everything).
+  // Start at a point that no edit owns, or, where the edits cover the whole loop (a whole-loop
+  // edit, or runs along two neighbours that meet end to end), at the first point of one.
   size_t start = 0;
   while (start < n && owner[start] >= 0) ++start;
-  if (start == n) {
-    for (const Eigen::Vector3d& p : edits[0].points) {
-      put(p, PointKind::kIntersection, {edits[0].neighbour});
-    }
-    c = std::move(out);
-    return;
-  }
+  if (start == n) start = edits[0].begin;
   for (size_t step = 0; step < n; ++step) {
     const size_t k = (start + step) % n;
     if (owner[k] < 0) {
