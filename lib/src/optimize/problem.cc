@@ -17,16 +17,6 @@ Eigen::Vector3d Project(const detect::Shape& shape, const Eigen::Vector3d& p) {
   return p - detect::SignedDistance(shape, p) * detect::NormalAt(shape, p);
 }
 
-// Whether shapes a and b meet within `reach` of p: the point on both nearest p is near, and is
-// on both. Two parallel planes closer than `reach` (a wall and the window pane recessed behind
-// its opening, whose reveals the scanner did not see) are both near p but have no intersection
-// line: a boundary point between them lies on no neighbour, and pulling it onto both would
-// leave it halfway between the two, on neither.
-bool MeetNear(const detect::Shape& a, const detect::Shape& b, const Eigen::Vector3d& p,
-              double reach) {
-  return CommonPointNear({&a, &b}, p, reach).has_value();
-}
-
 }  // namespace
 
 bool OnAll(const std::vector<const detect::Shape*>& shapes, const Eigen::Vector3d& q,
@@ -123,8 +113,17 @@ void Problem::Relabel() {
       const int j = curves_[curve_of_[nb.index]].primitive;
       if (j == i || std::find(adjacent.begin(), adjacent.end(), j) != adjacent.end()) continue;
       const detect::Shape& other = detection_.primitives[j].shape;
-      if (std::abs(detect::SignedDistance(other, x_[v])) < reach &&
-          MeetNear(detection_.primitives[i].shape, other, x_[v], reach)) {
+      if (std::abs(detect::SignedDistance(other, x_[v])) >= reach) continue;
+      // Neighbours meet near x: at a point on both (two parallel planes closer than `reach` — a
+      // wall and the window pane recessed behind its opening, whose reveals the scanner did not
+      // see — are both near but have no intersection line: pulled onto both, x would end
+      // halfway between them, on neither), and where both hold points within ε: a shape's
+      // surface extends beyond its region. The CAD part's fillet, a quarter of a torus tube,
+      // meets the wall of a through hole just above the plate, within reach of the fillet's foot
+      // but outside its quarter, 5 mm (1.4 ε) from its nearest point.
+      const std::optional<Eigen::Vector3d> q =
+          CommonPointNear({&detection_.primitives[i].shape, &other}, x_[v], reach);
+      if (q && HasDataNear(i, *q, radius_[v]) && HasDataNear(j, *q, radius_[v])) {
         adjacent.push_back(j);
       }
     }
@@ -190,6 +189,13 @@ void Problem::Relabel() {
       DemoteToIntersection(v);
     }
   }
+}
+
+bool Problem::HasDataNear(int shape, const Eigen::Vector3d& q, double radius) const {
+  if (!data_[shape].tree) return false;
+  std::vector<cloud::Neighbor> near;
+  data_[shape].tree->Knn(q.cast<float>(), 1, near);
+  return !near.empty() && near[0].squared_distance <= radius * radius;
 }
 
 void Problem::DemoteToIntersection(size_t v) {

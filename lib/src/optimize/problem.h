@@ -48,6 +48,8 @@ class Problem {
   size_t Offset(size_t curve) const { return offset_[curve]; }
   size_t Next(size_t i) const;
   size_t Previous(size_t i) const;
+  // Whether one of `shape`'s data points lies within `radius` of q.
+  bool HasDataNear(int shape, const Eigen::Vector3d& q, double radius) const;
   // Makes corner v an intersection point of the adjacent shape nearest to it.
   void DemoteToIntersection(size_t v);
 
