@@ -1112,6 +1112,7 @@ absl::Status Detector::Finish(Detection& out) {
   // Fillets round the feet of the kept cylinders on the kept planes (fillets.h), before the
   // final assignment, which gives them the corner's points they explain best.
   const size_t first_fillet = shapes;
+  std::vector<std::pair<size_t, size_t>> joined;  // per fillet: its plane and its cylinder
   if (enabled_[static_cast<int>(ShapeType::kTorus)]) {
     std::vector<internal::Fillet> fillets;
     for (size_t s = 0; s < shapes; ++s) {
@@ -1130,6 +1131,7 @@ absl::Status Detector::Finish(Detection& out) {
         occupied[s] = cells_of(shapes_[s], members[s]);
         occupied[q] = cells_of(shapes_[q], members[q]);
         fillets.push_back(std::move(*fillet));
+        joined.emplace_back(s, q);
       }
     }
     for (internal::Fillet& fillet : fillets) {
@@ -1171,6 +1173,19 @@ absl::Status Detector::Finish(Detection& out) {
         }
       }));
   PRIMESH_RETURN_IF_ERROR(internal::MakeCoherent(ws_, shapes_, claims, relabel, context_));
+  // A fillet's points past its tangent lines go to the neighbour there, where it claims them.
+  for (uint32_t i = 0; i < ws_.size(); ++i) {
+    if (relabel[i] < static_cast<int32_t>(first_fillet)) continue;
+    const auto [s, q] = joined[relabel[i] - first_fillet];
+    const int beyond =
+        internal::BeyondQuarter(std::get<Torus>(shapes_[relabel[i]]), std::get<Plane>(shapes_[s]),
+                                std::get<Cylinder>(shapes_[q]), ws_.position[i]);
+    const int32_t neighbour = beyond == 1 ? s : beyond == 2 ? q : -1;
+    if (neighbour >= 0 &&
+        std::find(claims[i].begin(), claims[i].end(), neighbour) != claims[i].end()) {
+      relabel[i] = neighbour;
+    }
+  }
   std::vector<size_t> count(shapes, 0);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (relabel[i] != label_[i]) ++out.reassigned_points;
@@ -1194,6 +1209,25 @@ absl::Status Detector::Finish(Detection& out) {
     const std::optional<Shape> refit =
         s < first_fillet ? Refit(shapes_[s], final_points[s], final_normals[s]) : std::nullopt;
     out.primitives.push_back({refit ? *refit : shapes_[s], 0, 0.0});
+  }
+  // The fillets made tangent to their neighbours as refitted (fillets.h); a cylinder with
+  // fillets on two faces stands square on the first.
+  std::vector<uint8_t> axis_held(shapes, 0);
+  for (size_t f = 0; f < joined.size(); ++f) {
+    const auto [s, q] = joined[f];
+    const int32_t t = new_id[first_fillet + f];
+    if (t < 0 || new_id[s] < 0 || new_id[q] < 0) continue;
+    const Plane* plane = std::get_if<Plane>(&out.primitives[new_id[s]].shape);
+    Cylinder* cylinder = std::get_if<Cylinder>(&out.primitives[new_id[q]].shape);
+    Torus* torus = std::get_if<Torus>(&out.primitives[t].shape);
+    if (!plane || !cylinder || !torus) continue;
+    if (!axis_held[q]) {
+      axis_held[q] = 1;
+      if (auto along = internal::RefitAlong(*cylinder, plane->normal, final_points[q])) {
+        *cylinder = *along;
+      }
+    }
+    *torus = internal::TangentFillet(*torus, *plane, *cylinder);
   }
   std::vector<double> squared(out.primitives.size(), 0.0);
   for (uint32_t i = 0; i < ws_.size(); ++i) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "least_squares.h"
+
 namespace primesh::detect::internal {
 namespace {
 
@@ -143,7 +145,74 @@ S RefitOutsideQuarter(const S& shape, int32_t label, const Corner& corner,
   return same ? *same : shape;
 }
 
+// x = (s, t, r): the axis through c + s·b1 + t·b2 along the fixed unit a, (b1, b2) ⟂ a.
+struct AxisHeldCylinderProblem {
+  std::span<const Eigen::Vector3d> points;
+  Eigen::Vector3d a, b1, b2, c;
+
+  bool Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* jacobian) const {
+    if (!(x[2] > 0.0)) return false;
+    const Eigen::Vector3d q = c + x[0] * b1 + x[1] * b2;
+    r->resize(static_cast<Eigen::Index>(points.size()));
+    if (jacobian) jacobian->resize(r->size(), 3);
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d w = points[i] - q;
+      const Eigen::Vector3d d = w - w.dot(a) * a;
+      const double rho = d.norm();
+      const auto row = static_cast<Eigen::Index>(i);
+      (*r)[row] = rho - x[2];
+      if (jacobian) {
+        const Eigen::Vector3d dir = rho > 0.0 ? Eigen::Vector3d(d / rho) : Eigen::Vector3d::Zero();
+        jacobian->row(row) << -dir.dot(b1), -dir.dot(b2), -1.0;
+      }
+    }
+    return true;
+  }
+};
+
 }  // namespace
+
+std::optional<Cylinder> RefitAlong(const Cylinder& cylinder, const Eigen::Vector3d& axis,
+                                   std::span<const Eigen::Vector3d> points) {
+  if (points.size() < 3 || !(cylinder.radius > 0.0) || !axis.allFinite()) return std::nullopt;
+  AxisHeldCylinderProblem problem{points, axis, {}, {}, cylinder.axis_point};
+  PerpendicularBasis(axis, &problem.b1, &problem.b2);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(3);
+  x0[2] = cylinder.radius;
+  const LeastSquaresResult fit = MinimizeLeastSquares(problem, x0);
+  if (!fit.converged || !(fit.reciprocal_condition >= kMinReciprocalCondition)) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d point = problem.c + fit.x[0] * problem.b1 + fit.x[1] * problem.b2;
+  const Eigen::Vector3d oriented = cylinder.axis.dot(axis) < 0.0 ? -axis : axis;
+  return Cylinder{point - point.dot(axis) * axis, oriented, fit.x[2]};
+}
+
+int BeyondQuarter(const Torus& fillet, const Plane& plane, const Cylinder& cylinder,
+                  const Eigen::Vector3d& p) {
+  const Eigen::Vector3d& a = fillet.axis;
+  const Eigen::Vector3d d = p - fillet.center;
+  const double height = d.dot(a);
+  const double out = (d - height * a).norm() - fillet.major_radius;
+  // The tube's centre lies `up` above the plane and `outward` of the wall.
+  const double up = plane.normal.dot(fillet.center) + plane.d < 0.0 ? -1.0 : 1.0;
+  const double outward = fillet.major_radius < cylinder.radius ? -1.0 : 1.0;
+  if (out * outward > 0.0) return 1;
+  if (height * up * (plane.normal.dot(a) < 0.0 ? -1.0 : 1.0) > 0.0) return 2;
+  return 0;
+}
+
+Torus TangentFillet(const Torus& fillet, const Plane& plane, const Cylinder& cylinder) {
+  const Eigen::Vector3d& n = plane.normal;
+  const Eigen::Vector3d& a = cylinder.axis;
+  const Eigen::Vector3d foot =
+      cylinder.axis_point - SignedDistance(plane, cylinder.axis_point) / a.dot(n) * a;
+  const double rho = fillet.minor_radius;
+  const double up = n.dot(fillet.center - foot) < 0.0 ? -1.0 : 1.0;
+  const double outward = fillet.major_radius < cylinder.radius ? -1.0 : 1.0;
+  return Torus{foot + up * rho * n, fillet.axis.dot(n) < 0.0 ? Eigen::Vector3d(-n) : n,
+               cylinder.radius + outward * rho, rho};
+}
 
 std::optional<Fillet> FilletBetween(const Plane& plane, int32_t plane_label,
                                     const Cylinder& cylinder, int32_t cylinder_label,

@@ -472,6 +472,25 @@ TEST(DetectTest, TheCadPartsFilletIsFoundRoundTheBosssFoot) {
     EXPECT_NEAR(torus->major_radius, 35.0, sigma);
     EXPECT_NEAR(torus->minor_radius, 10.0, sigma);
     EXPECT_LT(AxisAngle(torus->axis, Eigen::Vector3d::UnitZ()), 3.0);
+    // Tangent to the plate's top face and the boss as reported: on the same axis, its tube
+    // touching both.
+    const Plane* top = nullptr;
+    const Cylinder* boss = nullptr;
+    for (const detect::Primitive& p : out.detection.primitives) {
+      const Plane* plane = std::get_if<Plane>(&p.shape);
+      if (plane && AxisAngle(plane->normal, Eigen::Vector3d::UnitZ()) < 3 &&
+          std::abs(std::abs(plane->d) - 30) < sigma) {
+        top = plane;
+      }
+      const Cylinder* cylinder = std::get_if<Cylinder>(&p.shape);
+      if (cylinder && std::abs(cylinder->radius - 25) < sigma) boss = cylinder;
+    }
+    ASSERT_TRUE(top && boss);
+    EXPECT_LT(AxisAngle(torus->axis, top->normal), 1e-6);
+    EXPECT_LT(AxisAngle(boss->axis, top->normal), 1e-6);
+    EXPECT_NEAR(std::abs(SignedDistance(*top, torus->center)), torus->minor_radius, 1e-9);
+    EXPECT_NEAR(torus->major_radius - boss->radius, torus->minor_radius, 1e-9);
+    EXPECT_LT(LineDistance(torus->center, boss->axis_point, boss->axis), 1e-9);
   }
 }
 

@@ -9,6 +9,7 @@
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "primesh/pipeline/artifacts.h"
+#include "tests/testing/benchmark_scenes.h"
 #include "tests/testing/generators.h"
 
 namespace primesh::pipeline {
@@ -77,6 +78,50 @@ TEST(ReconstructTest, RunsEveryStageAndWritesTheArtifacts) {
   EXPECT_FALSE(std::filesystem::exists(obj_dir / kMeshPlyFile));
   EXPECT_GT(j["timings_s"]["total"].get<double>(), 0.0);
 }
+
+// The CAD part at 0.5 % noise, detected: the fillet round the boss's foot is a torus tangent to
+// the plate and the boss, and its curves run along the two tangent circles. Refitted on their
+// final points the plate and the boss tilt against a fillet fitted before (0.3° on seed 1): it
+// dipped through the plate on one side, where its foot loop zigzagged between the two circles it
+// cut, and missed it on the other. Its surface goes on round the tube beyond its quarter and meets
+// each through hole's wall just above the plate: the points there are the plate's, and the loop
+// is not pulled across to the hole.
+class CadPartTest : public ::testing::TestWithParam<uint64_t> {};
+
+TEST_P(CadPartTest, TheFilletsCurvesRunAlongItsTangentCircles) {
+  const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.005, GetParam());
+  const double sigma = 0.005 * part.points.cloud.BoundingBox().diagonal().norm();
+  RunContext context({.threads = 2});
+  absl::StatusOr<Reconstruction> r = Reconstruct(part.points.cloud, ReconstructOptions{}, context);
+  ASSERT_TRUE(r.ok()) << r.status();
+  size_t fillet_points = 0, rim_points = 0;
+  for (const optimize::Curve& c : r->curves.curves) {
+    const detect::Shape& shape = r->detection.primitives[c.primitive].shape;
+    const detect::Cylinder* hole = std::get_if<detect::Cylinder>(&shape);
+    if (hole && hole->radius < 20) {
+      // A through hole's rims, r 15 round x 25 and x 135, in the plate's faces (z 0 and 30).
+      for (const Eigen::Vector3d& p : c.points) {
+        ++rim_points;
+        const double radial = std::hypot(p.x() - (p.x() < 80 ? 25 : 135), p.y() - 45);
+        const double off =
+            std::min(std::hypot(radial - 15, p.z()), std::hypot(radial - 15, p.z() - 30));
+        EXPECT_LT(off, sigma) << "hole rim at " << p.transpose();
+      }
+    }
+    if (!std::holds_alternative<detect::Torus>(shape)) continue;
+    for (const Eigen::Vector3d& p : c.points) {
+      ++fillet_points;
+      const double radial = std::hypot(p.x() - 80, p.y() - 45);
+      const double off =
+          std::min(std::hypot(radial - 35, p.z() - 30), std::hypot(radial - 25, p.z() - 40));
+      EXPECT_LT(off, sigma) << "fillet at " << p.transpose();
+    }
+  }
+  EXPECT_GT(fillet_points, 100u);
+  EXPECT_GT(rim_points, 100u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, CadPartTest, ::testing::Values(1, 4));
 
 TEST(ReconstructTest, BadOptionsNameTheirStage) {
   ReconstructOptions options;
