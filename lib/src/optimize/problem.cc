@@ -17,6 +17,16 @@ Eigen::Vector3d Project(const detect::Shape& shape, const Eigen::Vector3d& p) {
   return p - detect::SignedDistance(shape, p) * detect::NormalAt(shape, p);
 }
 
+// Whether shapes a and b meet within `reach` of p: the point on both nearest p is near, and is
+// on both. Two parallel planes closer than `reach` (a wall and the window pane recessed behind
+// its opening, whose reveals the scanner did not see) are both near p but have no intersection
+// line: a boundary point between them lies on no neighbour, and pulling it onto both would
+// leave it halfway between the two, on neither.
+bool MeetNear(const detect::Shape& a, const detect::Shape& b, const Eigen::Vector3d& p,
+              double reach) {
+  return CommonPointNear({&a, &b}, p, reach).has_value();
+}
+
 }  // namespace
 
 bool OnAll(const std::vector<const detect::Shape*>& shapes, const Eigen::Vector3d& q,
@@ -113,17 +123,8 @@ void Problem::Relabel() {
       const int j = curves_[curve_of_[nb.index]].primitive;
       if (j == i || std::find(adjacent.begin(), adjacent.end(), j) != adjacent.end()) continue;
       const detect::Shape& other = detection_.primitives[j].shape;
-      if (std::abs(detect::SignedDistance(other, x_[v])) >= reach) continue;
-      // Neighbours meet near x: at a point on both (two parallel planes closer than `reach` — a
-      // wall and the window pane recessed behind its opening, whose reveals the scanner did not
-      // see — are both near but have no intersection line: pulled onto both, x would end
-      // halfway between them, on neither), and where both hold points within ε: a shape's
-      // surface extends beyond its region. The CAD part's fillet, a quarter of a torus tube,
-      // meets the wall of a through hole just above the plate, within reach of the fillet's foot
-      // but outside its quarter, 5 mm (1.4 ε) from its nearest point.
-      const std::optional<Eigen::Vector3d> q =
-          CommonPointNear({&detection_.primitives[i].shape, &other}, x_[v], reach);
-      if (q && HasDataNear(i, *q, radius_[v]) && HasDataNear(j, *q, radius_[v])) {
+      if (std::abs(detect::SignedDistance(other, x_[v])) < reach &&
+          MeetNear(detection_.primitives[i].shape, other, x_[v], reach)) {
         adjacent.push_back(j);
       }
     }
@@ -147,8 +148,17 @@ void Problem::Relabel() {
       }
     }
   }
-  // A run of corner points round one corner keeps its middle one; the others are intersection
-  // points of the neighbour they are closest to.
+  // A run of corner points round one corner keeps its middle one, which goes onto all its shapes;
+  // the others are intersection points of the neighbour they are closest to. Unless the shapes
+  // meet far from here (nearly parallel ones) or not at all (a plane's edge ten millimetres from
+  // a hole through it, both within reach of the hole's rim): then there is no corner, and the
+  // whole run is intersection points of the neighbour nearest by its points.
+  auto corner_shapes = [&](size_t v) {
+    std::vector<const detect::Shape*> shapes = {
+        &detection_.primitives[curves_[curve_of_[v]].primitive].shape};
+    for (int j : adjacent_[v]) shapes.push_back(&detection_.primitives[j].shape);
+    return shapes;
+  };
   for (size_t c = 0; c < curves_.size(); ++c) {
     const size_t begin = offset_[c], end = offset_[c + 1], n = end - begin;
     std::vector<uint8_t> seen(n, 0);
@@ -167,42 +177,32 @@ void Problem::Relabel() {
       }
       size_t middle = first;
       for (size_t step = 0; step < length / 2; ++step) middle = Next(middle);
+      const std::optional<Eigen::Vector3d> corner = CommonPointNear(
+          corner_shapes(middle), x_[middle], options_.intersection_radius_factor * radius_[middle]);
       for (size_t u = first, step = 0; step < length; u = Next(u), ++step) {
         seen[u - begin] = 1;
-        if (u != middle) DemoteToIntersection(u);
+        if (!corner) {
+          DemoteToIntersection(u, Nearest::kPoints);
+        } else if (u != middle) {
+          DemoteToIntersection(u, Nearest::kSurface);
+        } else {
+          x_[u] = *corner;
+        }
       }
     }
   }
-  // Corners go onto all their shapes — unless the shapes meet far from here (nearly parallel
-  // ones) or not at all (a plane's edge ten millimetres from a hole through it, both within
-  // reach of the hole's rim), in which case the point stays an intersection point of the
-  // nearest neighbour.
-  for (size_t v = 0; v < x_.size(); ++v) {
-    if (kind_[v] != PointKind::kCorner) continue;
-    std::vector<const detect::Shape*> shapes = {
-        &detection_.primitives[curves_[curve_of_[v]].primitive].shape};
-    for (int j : adjacent_[v]) shapes.push_back(&detection_.primitives[j].shape);
-    if (const std::optional<Eigen::Vector3d> q =
-            CommonPointNear(shapes, x_[v], options_.intersection_radius_factor * radius_[v])) {
-      x_[v] = *q;
-    } else {
-      DemoteToIntersection(v);
-    }
-  }
 }
 
-bool Problem::HasDataNear(int shape, const Eigen::Vector3d& q, double radius) const {
-  if (!data_[shape].tree) return false;
-  std::vector<cloud::Neighbor> near;
-  data_[shape].tree->Knn(q.cast<float>(), 1, near);
-  return !near.empty() && near[0].squared_distance <= radius * radius;
-}
-
-void Problem::DemoteToIntersection(size_t v) {
+void Problem::DemoteToIntersection(size_t v, Nearest by) {
   int closest = adjacent_[v][0];
   double best = std::numeric_limits<double>::infinity();
+  std::vector<cloud::Neighbor> nearest;
   for (int j : adjacent_[v]) {
-    const double d = std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[v]));
+    double d = std::abs(detect::SignedDistance(detection_.primitives[j].shape, x_[v]));
+    if (by == Nearest::kPoints && data_[j].tree) {
+      data_[j].tree->Knn(x_[v].cast<float>(), 1, nearest);
+      if (!nearest.empty()) d = std::sqrt(static_cast<double>(nearest[0].squared_distance));
+    }
     if (d < best) best = d, closest = j;
   }
   adjacent_[v] = {closest};

@@ -48,10 +48,16 @@ class Problem {
   size_t Offset(size_t curve) const { return offset_[curve]; }
   size_t Next(size_t i) const;
   size_t Previous(size_t i) const;
-  // Whether one of `shape`'s data points lies within `radius` of q.
-  bool HasDataNear(int shape, const Eigen::Vector3d& q, double radius) const;
-  // Makes corner v an intersection point of the adjacent shape nearest to it.
-  void DemoteToIntersection(size_t v);
+  // Makes corner v an intersection point of the adjacent shape nearest to it: the surface
+  // nearest, or the shape with the nearest data point. By its points where the shapes share no
+  // point near v, since a shape's surface goes on beyond its region: the CAD part's fillet, a
+  // quarter of a torus tube, meets each through hole's wall 1.3 mm above the plate, 5 mm outside
+  // the fillet's foot. A rim point there is within reach of the plate, the wall and the torus,
+  // and one lying 0.7 mm above the plate (σ 1.2 mm) is nearer the torus's surface: it was pulled
+  // up the wall to it. By the surface along a run of corners round one corner, which all their
+  // shapes share.
+  enum class Nearest { kSurface, kPoints };
+  void DemoteToIntersection(size_t v, Nearest by);
 
   const detect::Detection& detection_;
   const OptimizeOptions& options_;
