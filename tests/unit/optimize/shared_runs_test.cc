@@ -82,24 +82,43 @@ TEST(ShareRunsTest, RunsAlongTwoNeighboursThatMakeTheWholeLoopAreBothShared) {
   EXPECT_TRUE(upper && lower);
 }
 
+// The plane's hole loop: 40 points along the wall (primitive 1) all round, with point k replaced
+// by (p, kind, adjacent) for each of `replaced`.
+struct Replaced {
+  int k;
+  Eigen::Vector3d p;
+  PointKind kind;
+  std::vector<int> adjacent;
+};
+
+Curve HoleAlongTheWall(const std::vector<Replaced>& replaced) {
+  Curve hole = Empty(0, false);
+  for (int k = 0; k < 40; ++k) Add(hole, OnRim(2 * kPi * k / 40.0), PointKind::kIntersection, {1});
+  for (const Replaced& r : replaced) {
+    hole.points[r.k] = r.p;
+    hole.kinds[r.k] = r.kind;
+    hole.adjacent[r.k] = r.adjacent;
+  }
+  return hole;
+}
+
+// `hole` and the wall's foot loop (one run along the plane, the whole loop), shared.
+std::vector<Curve> SharedWithTheWall(Curve hole) {
+  Curve wall = Empty(1, true);
+  for (int k = 0; k < 60; ++k) Add(wall, OnRim(-2 * kPi * k / 60.0), PointKind::kIntersection, {0});
+  std::vector<Curve> curves = {std::move(hole), std::move(wall)};
+  ShareRuns(curves, HoleInPlane(), 0.3);
+  return curves;
+}
+
 // The plane's hole loop runs along the wall all round but for two stray boundary points off the
 // rim: two stretches along the wall, which are one run, so the loop holds the rim once. Before,
 // both went for the wall's one run, one took all of it, the other kept its own points, and the
 // loop went round the rim one and a half times.
 TEST(ShareRunsTest, StrayPointsDoNotSplitARun) {
-  const detect::Detection detection = HoleInPlane();
-  Curve hole = Empty(0, false);
-  for (int k = 0; k < 40; ++k) {
-    if (k == 10 || k == 30) {
-      Add(hole, OnRim(2 * kPi * k / 40.0, 1.2), PointKind::kRegular, {});
-    } else {
-      Add(hole, OnRim(2 * kPi * k / 40.0), PointKind::kIntersection, {1});
-    }
-  }
-  Curve wall = Empty(1, true);
-  for (int k = 0; k < 60; ++k) Add(wall, OnRim(-2 * kPi * k / 60.0), PointKind::kIntersection, {0});
-  std::vector<Curve> curves = {hole, wall};
-  ShareRuns(curves, detection, 0.3);
+  const std::vector<Curve> curves =
+      SharedWithTheWall(HoleAlongTheWall({{10, OnRim(kPi / 2, 1.2), PointKind::kRegular, {}},
+                                          {30, OnRim(3 * kPi / 2, 1.2), PointKind::kRegular, {}}}));
   EXPECT_NEAR(Length(curves[0]), 2 * kPi, 0.05);
   EXPECT_EQ(curves[0].points.size(), curves[1].points.size());
 }
@@ -107,20 +126,9 @@ TEST(ShareRunsTest, StrayPointsDoNotSplitARun) {
 // A corner between two stretches along the same wall stays: the box's corner where the loop of
 // one face, slightly out of order there, passes its neighbour's edge on both sides of it.
 TEST(ShareRunsTest, ACornerIsNoGapInARun) {
-  const detect::Detection detection = HoleInPlane();
-  Curve hole = Empty(0, false);
   const Eigen::Vector3d corner = OnRim(kPi / 2);
-  for (int k = 0; k < 40; ++k) {
-    if (k == 10) {
-      Add(hole, corner, PointKind::kCorner, {1, 2});
-    } else {
-      Add(hole, OnRim(2 * kPi * k / 40.0), PointKind::kIntersection, {1});
-    }
-  }
-  Curve wall = Empty(1, true);
-  for (int k = 0; k < 60; ++k) Add(wall, OnRim(-2 * kPi * k / 60.0), PointKind::kIntersection, {0});
-  std::vector<Curve> curves = {hole, wall};
-  ShareRuns(curves, detection, 0.3);
+  const std::vector<Curve> curves =
+      SharedWithTheWall(HoleAlongTheWall({{10, corner, PointKind::kCorner, {1, 2}}}));
   EXPECT_NE(std::find(curves[0].points.begin(), curves[0].points.end(), corner),
             curves[0].points.end());
 }
