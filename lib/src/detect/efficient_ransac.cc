@@ -1186,6 +1186,43 @@ absl::Status Detector::Finish(Detection& out) {
       relabel[i] = neighbour;
     }
   }
+  // Tori judged again on their final points, as above on their members: at 1 % noise the CAD
+  // part's hole at x 25 (seed 4) was extracted as a torus (R 35, r 21) with 1 655 points, too few
+  // of them its own for that step, and the final assignment gave it the hole's wall (5 041
+  // points) and the plate's rims round it (1 883). With the rims left to the faces, which explain
+  // them, a cylinder round its axis holds the rest.
+  if (enabled_[static_cast<int>(ShapeType::kCylinder)]) {
+    for (size_t s = 0; s < first_fillet; ++s) {
+      const Torus* torus = std::get_if<Torus>(&shapes_[s]);
+      if (!kept[s] || !torus) continue;
+      std::vector<uint32_t> own, others;
+      for (uint32_t i = 0; i < ws_.size(); ++i) {
+        if (relabel[i] != static_cast<int32_t>(s)) continue;
+        bool explained = false;
+        for (size_t q = 0; q < shapes && !explained; ++q)
+          explained = q != s && kept[q] && explains(q, i);
+        (explained ? others : own).push_back(i);
+      }
+      if (own.size() < min_support_ || others.empty()) continue;
+      std::optional<Shape> wall = internal::CylinderRoundAxis(*torus, own, ws_);
+      if (!wall ||
+          !internal::SupportsShare(*wall, own, ws_, options_.simpler_shape_support_ratio)) {
+        continue;
+      }
+      shapes_[s] = *wall;
+      ++out.replaced_by_simpler;
+      // Each to the nearest of the others that claim it.
+      for (uint32_t i : others) {
+        relabel[i] = -1;
+        double best = std::numeric_limits<double>::infinity();
+        for (int32_t c : claims[i]) {
+          if (c < 0 || c == static_cast<int32_t>(s) || !kept[c]) continue;
+          const double d = Distance(shapes_[c], ws_.position[i]);
+          if (d < best) best = d, relabel[i] = c;
+        }
+      }
+    }
+  }
   std::vector<size_t> count(shapes, 0);
   for (uint32_t i = 0; i < ws_.size(); ++i) {
     if (relabel[i] != label_[i]) ++out.reassigned_points;

@@ -450,6 +450,29 @@ TEST(DetectTest, TheCadPartsBossIsACylinderAtOnePercentNoise) {
   }
 }
 
+// The machined part at 1 % noise, seed 4: the wall of the hole at x 25 was extracted as a torus
+// (R 35, r 21) with 1 655 points, too few of them its own for the competition among the
+// extracted shapes, and the final assignment gave it the wall and the plate's rims round it.
+// Judged again on its final points, with the rims left to the faces, it is the hole's cylinder.
+TEST(DetectTest, AHoleWallTheFinalAssignmentGaveATorusIsItsCylinder) {
+  const double kSigma = 0.01 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
+  const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, 4);
+  const Scene scene = WithOneShape(part, "hole_25");
+  ASSERT_EQ(scene.shapes.size(), 1u);
+  const Outcome out = DetectScene(scene);
+  SCOPED_TRACE("detected:" + Describe(out.detection));
+  ASSERT_GE(out.match[0], 0);
+  EXPECT_GE(out.iou[0], 0.5);
+  const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[0]].shape);
+  ASSERT_NE(cylinder, nullptr);
+  EXPECT_NEAR(cylinder->radius, 15.0, kSigma);
+  EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
+  for (const detect::Primitive& p : out.detection.primitives) {
+    const Torus* torus = std::get_if<Torus>(&p.shape);
+    EXPECT_FALSE(torus && torus->minor_radius > 15) << "a torus round the hole";
+  }
+}
+
 // The machined part's fillet (a quarter of a torus tube, R 35 and r 10, rounding the boss's foot
 // into the plate) was never found: tangent to both, it lies in their bands along its edges, and
 // the plate's face and the boss, extracted first, took those (at 0.5 % 2 765 and 2 190 of its
