@@ -1,6 +1,7 @@
 #include "shared_runs.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "problem.h"
@@ -101,44 +102,78 @@ double ParameterAlong(const std::vector<Eigen::Vector3d>& line, bool closed,
   return parameter;
 }
 
-// The two runs' points in one sequence along `r`'s direction, on both shapes; `reversed` tells
-// whether `s` runs the other way.
-std::vector<Eigen::Vector3d> Merge(const std::vector<Eigen::Vector3d>& r,
-                                   const std::vector<Eigen::Vector3d>& s, bool closed,
-                                   const detect::Shape& a, const detect::Shape& b, double reach,
-                                   bool* reversed) {
+// The two runs' points in one sequence along `r`'s direction, on both shapes, each with its
+// parameter along r (ParameterAlong).
+struct Merged {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> parameter;
+  bool reversed = false;  // s runs the other way
+  // The stretch of r that s spans: from s's first point's parameter on by `span` (signed; in r's
+  // segments, so a whole turn of a closed r is ±r.size()).
+  double first = 0.0, span = 0.0;
+};
+
+Merged Merge(const std::vector<Eigen::Vector3d>& r, const std::vector<Eigen::Vector3d>& s,
+             bool closed, const detect::Shape& a, const detect::Shape& b, double reach) {
+  Merged out;
   std::vector<std::pair<double, Eigen::Vector3d>> all;
   for (size_t k = 0; k < r.size(); ++k) all.push_back({static_cast<double>(k), r[k]});
-  double turning = 0.0;
   double previous = 0.0;
   for (size_t k = 0; k < s.size(); ++k) {
     const double t = ParameterAlong(r, closed, s[k]);
-    if (k > 0) {
+    if (k == 0) {
+      out.first = t;
+    } else {
       double step = t - previous;
       if (closed && step > 0.5 * r.size()) step -= r.size();
       if (closed && step < -0.5 * r.size()) step += r.size();
-      turning += step;
+      out.span += step;
     }
     previous = t;
     all.push_back({t, s[k]});
   }
-  *reversed = turning < 0.0;
+  out.reversed = out.span < 0.0;
   std::stable_sort(all.begin(), all.end(),
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   // One point where the two sides had nearly the same one.
-  std::vector<Eigen::Vector3d> merged;
   const double tiny = 0.05 * reach;
   const std::vector<const detect::Shape*> shapes = {&a, &b};
   for (const auto& [t, p] : all) {
     Eigen::Vector3d q = ProjectOntoAll(shapes, p);
     if ((q - p).norm() > reach) q = p;
-    if (!merged.empty() && (merged.back() - q).norm() < tiny) continue;
-    merged.push_back(q);
+    if (!out.points.empty() && (out.points.back() - q).norm() < tiny) continue;
+    out.points.push_back(q);
+    out.parameter.push_back(t);
   }
-  if (closed && merged.size() > 1 && (merged.back() - merged.front()).norm() < tiny) {
-    merged.pop_back();
+  if (closed && out.points.size() > 1 && (out.points.back() - out.points.front()).norm() < tiny) {
+    out.points.pop_back();
+    out.parameter.pop_back();
   }
-  return merged;
+  return out;
+}
+
+// The merged points for s's side, in s's direction: all of them, or where r is a whole loop and s
+// is not, those on the stretch s spans (else s's side would take the whole loop in its place,
+// and go round it and on over its own other points).
+std::vector<Eigen::Vector3d> FollowerSide(const Merged& m, bool r_whole, bool s_whole,
+                                          size_t r_size) {
+  std::vector<Eigen::Vector3d> side;
+  if (!r_whole || s_whole) {
+    side = m.points;
+  } else {
+    // In r's direction from the stretch's start, across r's seam.
+    const double n = static_cast<double>(r_size);
+    const double from = m.span < 0.0 ? m.first + m.span : m.first, length = std::abs(m.span);
+    std::vector<std::pair<double, size_t>> on;
+    for (size_t k = 0; k < m.points.size(); ++k) {
+      const double along = std::fmod(m.parameter[k] - from + 2.0 * n, n);
+      if (along <= length) on.push_back({along, k});
+    }
+    std::sort(on.begin(), on.end());
+    for (const auto& [along, k] : on) side.push_back(m.points[k]);
+  }
+  if (m.reversed) std::reverse(side.begin(), side.end());
+  return side;
 }
 
 struct Edit {
@@ -215,16 +250,14 @@ size_t ShareRuns(std::vector<Curve>& curves, const detect::Detection& detection,
     if (points[lead].size() < 2) continue;
     const Run& a = runs[lead];
     const Run& b = runs[follow];
-    bool reversed = false;
-    const std::vector<Eigen::Vector3d> merged =
-        Merge(points[lead], points[follow], a.whole,
-              detection.primitives[curves[a.curve].primitive].shape,
-              detection.primitives[curves[b.curve].primitive].shape, reach, &reversed);
-    std::vector<Eigen::Vector3d> other = merged;
-    if (reversed) std::reverse(other.begin(), other.end());
-    edits[a.curve].push_back({a.begin, a.length, a.whole, merged, a.neighbour});
+    const Merged merged = Merge(points[lead], points[follow], a.whole,
+                                detection.primitives[curves[a.curve].primitive].shape,
+                                detection.primitives[curves[b.curve].primitive].shape, reach);
+    std::vector<Eigen::Vector3d> other =
+        FollowerSide(merged, a.whole, b.whole, points[lead].size());
+    shared += merged.points.size() + other.size();
+    edits[a.curve].push_back({a.begin, a.length, a.whole, merged.points, a.neighbour});
     edits[b.curve].push_back({b.begin, b.length, b.whole, std::move(other), b.neighbour});
-    shared += 2 * merged.size();
   }
   // A stub of a run or two that the neighbour's curve does not answer lies at a corner, where
   // the labels of a third shape's edge reached round it: the corner stands for it.

@@ -133,5 +133,18 @@ TEST(ShareRunsTest, ACornerIsNoGapInARun) {
             curves[0].points.end());
 }
 
+// The plane's hole loop runs along the wall but for a stub along another shape; the wall's foot
+// loop is its whole loop. The hole's run takes the stretch of the merged rim it spans: before, it
+// took the whole rim, went round it and on over the stub (one and a half turns).
+TEST(ShareRunsTest, APartOfALoopTakesItsStretchOfAWholeOne) {
+  std::vector<Replaced> stub;
+  for (int k = 29; k <= 31; ++k) {
+    stub.push_back({k, OnRim(2 * kPi * k / 40.0), PointKind::kIntersection, {2}});
+  }
+  const std::vector<Curve> curves = SharedWithTheWall(HoleAlongTheWall(stub));
+  EXPECT_NEAR(Length(curves[0]), 2 * kPi, 0.1);
+  for (const Eigen::Vector3d& p : curves[0].points) EXPECT_NEAR(p.head<2>().norm(), 1.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace primesh::optimize::internal
