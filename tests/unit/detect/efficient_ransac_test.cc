@@ -401,12 +401,12 @@ TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
 // barrel also held the rims of the plate's faces round the hole. Those faces explain the rims;
 // what no other shape explains is the wall, which a cylinder holds: reached from the torus through
 // a cone of a fraction of a degree (seed 1), or, where that cone's apex is too far off to fit
-// (seed 3, both holes), as the cylinder round the torus's axis. (Seed 4 still keeps one torus:
-// when the shapes are simplified it holds 1 655 points, 558 of them its own, below ν; the final
-// assignment gives it the rest of the wall afterwards.)
+// (seed 3, both holes), as the cylinder round the torus's axis. On seed 4 one torus holds 1 655
+// points when the shapes are simplified, 558 of them its own, below ν, and the final assignment
+// gives it the rest of the wall afterwards: judged again on its final points, it is the cylinder.
 TEST(DetectTest, TheCadPartsHolesAreCylindersAtOnePercentNoise) {
   const double kSigma = 0.01 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
-  for (uint64_t seed : {1, 3}) {
+  for (uint64_t seed : {1, 3, 4}) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed);
     const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, seed);
     const Scene scene =
@@ -447,29 +447,6 @@ TEST(DetectTest, TheCadPartsBossIsACylinderAtOnePercentNoise) {
     ASSERT_NE(cylinder, nullptr);
     EXPECT_NEAR(cylinder->radius, 25.0, 0.5 * kSigma);
     EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
-  }
-}
-
-// The machined part at 1 % noise, seed 4: the wall of the hole at x 25 was extracted as a torus
-// (R 35, r 21) with 1 655 points, too few of them its own for the competition among the
-// extracted shapes, and the final assignment gave it the wall and the plate's rims round it.
-// Judged again on its final points, with the rims left to the faces, it is the hole's cylinder.
-TEST(DetectTest, AHoleWallTheFinalAssignmentGaveATorusIsItsCylinder) {
-  const double kSigma = 0.01 * std::sqrt(160.0 * 160 + 90 * 90 + 80 * 80);  // mm
-  const testing::BenchmarkScene part = testing::CadPartScene(100'000, 0.01, 4);
-  const Scene scene = WithOneShape(part, "hole_25");
-  ASSERT_EQ(scene.shapes.size(), 1u);
-  const Outcome out = DetectScene(scene);
-  SCOPED_TRACE("detected:" + Describe(out.detection));
-  ASSERT_GE(out.match[0], 0);
-  EXPECT_GE(out.iou[0], 0.5);
-  const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[0]].shape);
-  ASSERT_NE(cylinder, nullptr);
-  EXPECT_NEAR(cylinder->radius, 15.0, kSigma);
-  EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
-  for (const detect::Primitive& p : out.detection.primitives) {
-    const Torus* torus = std::get_if<Torus>(&p.shape);
-    EXPECT_FALSE(torus && torus->minor_radius > 15) << "a torus round the hole";
   }
 }
 
