@@ -1046,6 +1046,15 @@ absl::Status Detector::Finish(Detection& out) {
     return internal::SimplerShape(shape, support, ws_, options_.simpler_shape_support_ratio,
                                   enabled_);
   };
+  // The cylinder round a torus's axis, where it supports the torus's `own` points as a simpler
+  // shape must.
+  auto wall_round = [&](const Torus& torus, std::span<const uint32_t> own) -> std::optional<Shape> {
+    std::optional<Shape> wall = internal::CylinderRoundAxis(torus, own, ws_);
+    if (wall && internal::SupportsShare(*wall, own, ws_, options_.simpler_shape_support_ratio)) {
+      return wall;
+    }
+    return std::nullopt;
+  };
   for (size_t s = 0; s < shapes; ++s) {
     PRIMESH_RETURN_IF_ERROR(context_.Check());
     std::optional<Shape> simpler = simpler_than(shapes_[s], members[s]);
@@ -1069,11 +1078,7 @@ absl::Status Detector::Finish(Detection& out) {
         }
         const Torus* torus = std::get_if<Torus>(&shapes_[s]);
         if (!simpler && torus && enabled_[static_cast<int>(ShapeType::kCylinder)]) {
-          std::optional<Shape> wall = internal::CylinderRoundAxis(*torus, own, ws_);
-          if (wall &&
-              internal::SupportsShare(*wall, own, ws_, options_.simpler_shape_support_ratio)) {
-            simpler = wall;
-          }
+          simpler = wall_round(*torus, own);
         }
       }
     }
@@ -1204,11 +1209,8 @@ absl::Status Detector::Finish(Detection& out) {
         (explained ? others : own).push_back(i);
       }
       if (own.size() < min_support_ || others.empty()) continue;
-      std::optional<Shape> wall = internal::CylinderRoundAxis(*torus, own, ws_);
-      if (!wall ||
-          !internal::SupportsShare(*wall, own, ws_, options_.simpler_shape_support_ratio)) {
-        continue;
-      }
+      const std::optional<Shape> wall = wall_round(*torus, own);
+      if (!wall) continue;
       shapes_[s] = *wall;
       ++out.replaced_by_simpler;
       // Each to the nearest of the others that claim it.
