@@ -210,6 +210,20 @@ Outcome DetectScene(const Scene& scene, int threads = 2) {
   return out;
 }
 
+// True shape t's match, with IoU ≥ 0.5, as an S; nullptr, a failure recorded, when it has none or
+// one of another type.
+template <class S>
+const S* FoundAs(const Outcome& out, size_t t) {
+  if (out.match[t] < 0) {
+    ADD_FAILURE() << "not found";
+    return nullptr;
+  }
+  EXPECT_GE(out.iou[t], 0.5);
+  const S* shape = std::get_if<S>(&out.detection.primitives[out.match[t]].shape);
+  if (!shape) ADD_FAILURE() << "found as another type";
+  return shape;
+}
+
 struct Case {
   const char* name;
   Scene (*make)(uint64_t);
@@ -380,9 +394,7 @@ TEST(DetectTest, TheCadPartsPlateFacesAreFoundAtTwoPercentNoise) {
   SCOPED_TRACE("detected:" + Describe(out.detection));
   for (size_t t = 0; t < scene.shapes.size(); ++t) {
     SCOPED_TRACE(::testing::Message() << "face " << t);
-    ASSERT_GE(out.match[t], 0);
-    EXPECT_GE(out.iou[t], 0.5);
-    const auto* plane = std::get_if<Plane>(&out.detection.primitives[out.match[t]].shape);
+    const auto* plane = FoundAs<Plane>(out, t);
     ASSERT_NE(plane, nullptr);
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     size_t count = 0;
@@ -416,9 +428,7 @@ TEST(DetectTest, TheCadPartsHolesAreCylindersAtOnePercentNoise) {
     SCOPED_TRACE("detected:" + Describe(out.detection));
     for (size_t t = 0; t < scene.shapes.size(); ++t) {
       SCOPED_TRACE(::testing::Message() << "hole " << t);
-      ASSERT_GE(out.match[t], 0);
-      EXPECT_GE(out.iou[t], 0.5);
-      const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[t]].shape);
+      const auto* cylinder = FoundAs<Cylinder>(out, t);
       ASSERT_NE(cylinder, nullptr);
       EXPECT_NEAR(cylinder->radius, 15.0, 0.5 * kSigma);
       EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
@@ -441,9 +451,7 @@ TEST(DetectTest, TheCadPartsBossIsACylinderAtOnePercentNoise) {
     ASSERT_EQ(scene.shapes.size(), 1u);
     const Outcome out = DetectScene(scene);
     SCOPED_TRACE("detected:" + Describe(out.detection));
-    ASSERT_GE(out.match[0], 0);
-    EXPECT_GE(out.iou[0], 0.5);
-    const auto* cylinder = std::get_if<Cylinder>(&out.detection.primitives[out.match[0]].shape);
+    const auto* cylinder = FoundAs<Cylinder>(out, 0);
     ASSERT_NE(cylinder, nullptr);
     EXPECT_NEAR(cylinder->radius, 25.0, 0.5 * kSigma);
     EXPECT_LT(AxisAngle(cylinder->axis, Eigen::Vector3d::UnitZ()), 3.0);
@@ -465,9 +473,7 @@ TEST(DetectTest, TheCadPartsFilletIsFoundRoundTheBosssFoot) {
     ASSERT_EQ(scene.shapes.size(), 1u);
     const Outcome out = DetectScene(scene);
     SCOPED_TRACE("detected:" + Describe(out.detection));
-    ASSERT_GE(out.match[0], 0);
-    EXPECT_GE(out.iou[0], 0.5);
-    const auto* torus = std::get_if<Torus>(&out.detection.primitives[out.match[0]].shape);
+    const auto* torus = FoundAs<Torus>(out, 0);
     ASSERT_NE(torus, nullptr);
     EXPECT_NEAR(torus->major_radius, 35.0, sigma);
     EXPECT_NEAR(torus->minor_radius, 10.0, sigma);
